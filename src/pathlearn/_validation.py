@@ -1,0 +1,102 @@
+"""The one place where public inputs are converted and checked.
+
+Every function returns a new float64 array (never a view the caller could see modified) or
+raises an error that names the argument, what was expected and what came.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import NonFiniteError, ShapeError
+
+
+def _first_bad(mask: np.ndarray) -> tuple[int, ...]:
+    return tuple(int(i) for i in np.argwhere(mask)[0])
+
+
+def as_signal(
+    name: str,
+    value,
+    *,
+    n_joints: int | None = None,
+    min_samples: int = 1,
+) -> np.ndarray:
+    """Return ``value`` as a fresh finite float64 array of shape ``(n_samples, n_joints)``.
+
+    Raises ``ShapeError`` for the wrong ndim, joint count or too few samples and
+    ``NonFiniteError`` naming the first NaN/inf sample and joint.
+    """
+    try:
+        arr = np.array(value, dtype=np.float64, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(f"{name}: expected a numeric array of shape (n_samples, n_joints), got {type(value).__name__}") from exc
+    if arr.ndim != 2:
+        expected = f"(n_samples, {n_joints})" if n_joints is not None else "(n_samples, n_joints)"
+        raise ShapeError(f"{name}: expected a 2-D array of shape {expected}, got shape {arr.shape}")
+    if n_joints is not None and arr.shape[1] != n_joints:
+        raise ShapeError(f"{name}: expected {n_joints} joints (columns), got shape {arr.shape}")
+    if arr.shape[0] < min_samples:
+        raise ShapeError(f"{name}: expected at least {min_samples} samples (rows), got {arr.shape[0]}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        k, j = _first_bad(bad)
+        raise NonFiniteError(f"{name}: sample {k}, joint {j} is {arr[k, j]} (expected a finite number)")
+    return arr
+
+
+def as_vector(name: str, value, *, size: int | None = None) -> np.ndarray:
+    """Return ``value`` as a fresh finite float64 1-D array, optionally of length ``size``.
+
+    A scalar is broadcast to ``size`` when ``size`` is given.
+    """
+    try:
+        arr = np.array(value, dtype=np.float64, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(f"{name}: expected a numeric vector, got {type(value).__name__}") from exc
+    if arr.ndim == 0 and size is not None:
+        arr = np.full(size, float(arr))
+    if arr.ndim != 1:
+        raise ShapeError(f"{name}: expected a 1-D array, got shape {arr.shape}")
+    if size is not None and arr.shape[0] != size:
+        raise ShapeError(f"{name}: expected {size} values, got {arr.shape[0]}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        (i,) = _first_bad(bad)
+        raise NonFiniteError(f"{name}: element {i} is {arr[i]} (expected a finite number)")
+    return arr
+
+
+def as_positive(name: str, value, *, allow_zero: bool = False) -> float:
+    """Return ``value`` as a finite float that is > 0 (or >= 0 with ``allow_zero``)."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected a number, got {value!r}") from exc
+    if not np.isfinite(x) or x < 0 or (x == 0 and not allow_zero):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise ValueError(f"{name}: expected a finite number {bound}, got {value!r}")
+    return x
+
+
+def as_count(name: str, value, *, minimum: int = 0) -> int:
+    """Return ``value`` as an int >= ``minimum``; bools and non-integral numbers are refused."""
+    integral = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+    if not integral or int(value) < minimum:
+        raise ValueError(f"{name}: expected an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def check_dt(name: str, dt, *, expected: float | None = None, rtol: float = 1e-9) -> float:
+    """Return ``dt`` (s) as a positive float; if ``expected`` is given, it must match it."""
+    dt = as_positive(name, dt)
+    if expected is not None and abs(dt - expected) > rtol * expected:
+        raise ValueError(f"{name}: expected a sample period of {expected} s, got {dt} s")
+    return dt
+
+
+def readonly(arr: np.ndarray) -> np.ndarray:
+    """Return a read-only copy of ``arr``."""
+    out = np.array(arr, dtype=np.float64, copy=True)
+    out.setflags(write=False)
+    return out

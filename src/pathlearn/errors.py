@@ -1,0 +1,21 @@
+"""Exceptions raised by pathlearn; each subclasses the built-in a caller would expect."""
+
+
+class ShapeError(ValueError):
+    """An array has the wrong number of dimensions, samples or joints."""
+
+
+class NonFiniteError(ValueError):
+    """An array holds NaN or inf."""
+
+
+class LimitError(ValueError):
+    """A command or path leaves the robot's position, speed or acceleration limits."""
+
+
+class ExcitationError(ValueError):
+    """Identification data do not excite the plant enough to estimate a model."""
+
+
+class NotFittedError(RuntimeError):
+    """A learned object is used before ``fit`` was called."""

@@ -1,0 +1,5 @@
+"""How pathlearn reaches robots: the protocol, the run record, and (later) real-controller adapters."""
+
+from .robot import JointLimits, PositionControlledRobot, Run
+
+__all__ = ["JointLimits", "PositionControlledRobot", "Run"]

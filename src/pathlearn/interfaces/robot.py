@@ -1,0 +1,157 @@
+"""The one interface every robot is reached through, simulated or real.
+
+Learning code depends only on :class:`PositionControlledRobot` and :class:`Run`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from .._validation import as_signal, as_vector, check_dt, readonly
+from ..errors import LimitError, ShapeError
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Per-joint limits of what may be commanded.
+
+    Parameters
+    ----------
+    position_min, position_max : (n_joints,) rad
+    speed : (n_joints,) rad/s, largest allowed ``|du/dt|`` between two commands
+    acceleration : (n_joints,) rad/s², largest allowed ``|d²u/dt²|`` (second difference / dt²)
+    """
+
+    position_min: np.ndarray
+    position_max: np.ndarray
+    speed: np.ndarray
+    acceleration: np.ndarray
+
+    def __post_init__(self):
+        lo = as_vector("position_min", self.position_min)
+        n = lo.size
+        hi = as_vector("position_max", self.position_max, size=n)
+        if np.any(hi <= lo):
+            j = int(np.argmax(hi <= lo))
+            raise ValueError(f"position_max: joint {j} has position_max {hi[j]} <= position_min {lo[j]}")
+        for name, value in (("speed", self.speed), ("acceleration", self.acceleration)):
+            v = as_vector(name, value, size=n)
+            if np.any(v <= 0):
+                raise ValueError(f"{name}: expected positive limits, got {v}")
+            object.__setattr__(self, name, readonly(v))
+        object.__setattr__(self, "position_min", readonly(lo))
+        object.__setattr__(self, "position_max", readonly(hi))
+
+    @property
+    def n_joints(self) -> int:
+        return self.position_min.size
+
+    def check(self, commands, dt: float, *, name: str = "commands") -> np.ndarray:
+        """Validate joint commands against these limits and return them as a fresh array.
+
+        Parameters
+        ----------
+        commands : (n_samples, n_joints) rad, one row every ``dt`` seconds
+        dt : float, s
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            Wrong shape or NaN/inf, naming the sample and joint.
+        LimitError
+            A position, speed (first difference) or acceleration (second difference) outside the
+            limits, naming the sample, the joint, the value and the limit.
+        """
+        u = as_signal(name, commands, n_joints=self.n_joints)
+        dt = check_dt("dt", dt)
+        tol = 1e-9
+        for bound, sign, word in ((self.position_min, -1.0, "below position_min"), (self.position_max, 1.0, "above position_max")):
+            bad = sign * (u - bound) > tol
+            if bad.any():
+                k, j = np.argwhere(bad)[0]
+                raise LimitError(f"{name}: sample {k}, joint {j} is {u[k, j]:.6g} rad, {word} {bound[j]:.6g} rad")
+        for order, limit, unit, word in ((1, self.speed, "rad/s", "speed"), (2, self.acceleration, "rad/s²", "acceleration")):
+            if u.shape[0] <= order:
+                break
+            rate = np.diff(u, n=order, axis=0) / dt**order
+            bad = np.abs(rate) > limit * (1 + 1e-9)
+            if bad.any():
+                k, j = np.argwhere(bad)[0]
+                raise LimitError(
+                    f"{name}: the {word} from sample {k} to {k + order} on joint {j} is "
+                    f"{abs(rate[k, j]):.6g} {unit}, above the limit {limit[j]:.6g} {unit}"
+                )
+        return u
+
+
+@dataclass(frozen=True)
+class Run:
+    """One execution of joint commands, all arrays ``(n_samples, n_joints)`` in rad.
+
+    Attributes
+    ----------
+    dt : float, s, command and measurement period
+    command : what was sent; row k at time ``k * dt``
+    measured : what the joint encoders reported at time ``k * dt`` (motor side, divided by the
+        gear ratio)
+    true : link-side joint angles at time ``k * dt``, or ``None`` for a real robot
+    """
+
+    dt: float
+    command: np.ndarray
+    measured: np.ndarray
+    true: np.ndarray | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "dt", check_dt("dt", self.dt))
+        command = as_signal("command", self.command)
+        measured = as_signal("measured", self.measured, n_joints=command.shape[1])
+        if measured.shape != command.shape:
+            raise ShapeError(f"measured: expected shape {command.shape} like command, got {measured.shape}")
+        object.__setattr__(self, "command", readonly(command))
+        object.__setattr__(self, "measured", readonly(measured))
+        if self.true is not None:
+            true = as_signal("true", self.true, n_joints=command.shape[1])
+            if true.shape != command.shape:
+                raise ShapeError(f"true: expected shape {command.shape} like command, got {true.shape}")
+            object.__setattr__(self, "true", readonly(true))
+
+    @property
+    def n_samples(self) -> int:
+        return self.command.shape[0]
+
+    @property
+    def n_joints(self) -> int:
+        return self.command.shape[1]
+
+    @property
+    def time(self) -> np.ndarray:
+        """(n_samples,) s, the sample instants."""
+        return np.arange(self.n_samples) * self.dt
+
+
+@runtime_checkable
+class PositionControlledRobot(Protocol):
+    """A robot driven by joint position commands at a fixed period, reading positions back.
+
+    Attributes
+    ----------
+    n_joints : int
+    dt : float, s, the command (and measurement) period
+    limits : JointLimits, what may be commanded
+    resolution : (n_joints,) rad, link-side size of one encoder count (0 if unknown)
+
+    ``execute(commands)`` sends ``(n_samples, n_joints)`` rad, one row every ``dt``, starting from
+    rest at ``commands[0]``, and returns the :class:`Run`. It raises ``LimitError`` rather than
+    send anything outside ``limits``.
+    """
+
+    n_joints: int
+    dt: float
+    limits: JointLimits
+    resolution: np.ndarray
+
+    def execute(self, commands: np.ndarray) -> Run: ...

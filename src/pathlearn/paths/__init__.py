@@ -1,0 +1,25 @@
+"""Off-line programmed TCP paths and their joint-space form.
+
+>>> import pathlearn as pl
+>>> path = pl.paths.circle(center=(1.1, 0.0, 1.0), radius=0.1, speed=0.375)
+>>> q_des = pl.paths.to_joints(path, robot.kinematics, q0=robot.home)  # doctest: +SKIP
+"""
+
+from .joints import to_joints
+from .path import ORIENTATIONS, Path, concatenate, orientation_matrix, sampled
+from .profile import cycloidal_profile
+from .shapes import PLANES, circle, line, rectangle
+
+__all__ = [
+    "ORIENTATIONS",
+    "PLANES",
+    "Path",
+    "circle",
+    "concatenate",
+    "cycloidal_profile",
+    "line",
+    "orientation_matrix",
+    "rectangle",
+    "sampled",
+    "to_joints",
+]

@@ -1,0 +1,51 @@
+"""From a TCP path to joint angles at the robot's command period."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validation import as_vector
+from ..errors import LimitError
+from ..interfaces import JointLimits
+from ..kinematics import Kinematics
+from .path import Path
+
+
+def to_joints(path: Path, kinematics: Kinematics, q0=None, *, limits: JointLimits | None = None) -> np.ndarray:
+    """Joint angles ``(n_samples, 6)`` rad following ``path`` at its ``dt``.
+
+    Parameters
+    ----------
+    path : Path
+    kinematics : Kinematics
+    q0 : (6,) rad, optional
+        A configuration on the wanted branch (shoulder, elbow, wrist); the first sample is
+        taken nearest to it, later ones continue without jumps. Default: branch (+1, +1, +1).
+    limits : JointLimits, optional
+        Also check joint speed and acceleration (first and second differences over ``dt``).
+
+    Raises
+    ------
+    LimitError
+        A sample out of reach or outside the joint ranges or limits, naming sample and joint,
+        or a jump between consecutive samples (the path crosses a singularity).
+    """
+    if not isinstance(path, Path):
+        raise TypeError(f"path: expected a pathlearn.paths.Path, got {type(path).__name__}")
+    if q0 is None:
+        branch, q_ref = (1.0, 1.0, 1.0), None
+    else:
+        q_ref = as_vector("q0", q0, size=6)
+        branch = kinematics.branch(q_ref)
+    first = kinematics.inverse(path.position[:1], path.rotation[:1], branch=branch, q_ref=q_ref, name="path")
+    q = kinematics.inverse(path.position, path.rotation, branch=branch, q_ref=first[0], name="path")
+    q = np.unwrap(q, axis=0)
+    q += first[0] - q[0]
+    kinematics.check_range(q, name="path")
+    step = np.abs(np.diff(q, axis=0))
+    if step.size and step.max() > 0.5:
+        k, j = np.argwhere(step > 0.5)[0]
+        raise LimitError(f"path: joint {j} jumps by {step[k, j]:.3f} rad from sample {k} to {k + 1} (the path passes near a singularity)")
+    if limits is not None:
+        limits.check(q, path.dt, name="path")
+    return q

@@ -1,0 +1,119 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+import pathlearn as pl
+from pathlearn.errors import LimitError, ShapeError
+
+HOME = pl.kinematics.MANUTEC_R3_HOME
+
+
+def test_zero_pose_matches_published_wrist_centre(r3_kinematics):
+    # reference: the wrist is spherical, its centre 1.925 m above the base at q = 0,
+    # 0.3 m shoulder offset minus 0.155 m elbow offset forward
+    np.testing.assert_allclose(r3_kinematics.wrist_centre(np.zeros(6)), [0.145, 0.0, 1.925], atol=1e-12)
+    # flange 0.125 m and tool 0.25 m further up along joint 6
+    np.testing.assert_allclose(r3_kinematics.position(np.zeros(6)), [0.145, 0.0, 2.3], atol=1e-12)
+
+
+def test_home_is_gripper_downside_with_joint4_at_zero(r3_kinematics):
+    p, R = r3_kinematics.forward(HOME)
+    np.testing.assert_allclose(R, pl.paths.ORIENTATIONS["downside"], atol=1e-12)
+    assert HOME[3] == 0.0
+    assert 0.8 < p[0] < 1.4 and abs(p[1]) < 1e-12 and 0.6 < p[2] < 1.4
+
+
+def test_batched_and_single_agree(r3_kinematics, rng):
+    q = rng.uniform(-2, 2, (5, 6))
+    p, R = r3_kinematics.forward(q)
+    for k in range(5):
+        pk, Rk = r3_kinematics.forward(q[k])
+        np.testing.assert_array_equal(pk, p[k])
+        np.testing.assert_array_equal(Rk, R[k])
+
+
+def _angular_from_rotations(R_plus, R_minus, h):
+    W = (R_plus - R_minus) / (2 * h) @ ((R_plus + R_minus) / 2).T
+    return np.array([W[2, 1], W[0, 2], W[1, 0]])
+
+
+def test_jacobian_matches_finite_differences(r3_kinematics, rng):
+    h = 1e-6
+    for q in rng.uniform(-2.5, 2.5, (20, 6)):
+        J = r3_kinematics.jacobian(q)
+        for i in range(6):
+            dq = np.zeros(6)
+            dq[i] = h
+            (p1, R1), (p0, R0) = r3_kinematics.forward(q + dq), r3_kinematics.forward(q - dq)
+            np.testing.assert_allclose(J[:3, i], (p1 - p0) / (2 * h), atol=1e-8)
+            np.testing.assert_allclose(J[3:, i], _angular_from_rotations(R1, R0, h), atol=1e-8)
+
+
+@settings(max_examples=200, deadline=None)
+@given(arrays(np.float64, 6, elements=st.floats(-3.0, 3.0)))
+def test_inverse_of_forward_round_trip(q):
+    kin = pl.kinematics.manutec_r3_kinematics()
+    if abs(np.sin(q[4])) < 1e-3:  # wrist singularity: q4 and q6 are not separable
+        return
+    p, R = kin.forward(q[None])
+    q_back = kin.inverse(p, R, branch=kin.branch(q), q_ref=q)
+    np.testing.assert_allclose(q_back[0], q, atol=1e-8)
+
+
+def test_inverse_at_wrist_singularity_keeps_joint4(r3_kinematics):
+    q = np.array([0.2, 0.3, 0.9, 0.4, 0.0, -0.3])
+    p, R = r3_kinematics.forward(q[None])
+    q_back = r3_kinematics.inverse(p, R, branch=r3_kinematics.branch(q), q_ref=q)
+    np.testing.assert_allclose(q_back[0], q, atol=1e-9)
+
+
+def test_every_branch_reaches_the_same_pose(r3_kinematics):
+    p, R = r3_kinematics.forward(HOME[None])
+    for shoulder in (1, -1):
+        for elbow in (1, -1):
+            for wrist in (1, -1):
+                try:
+                    q = r3_kinematics.inverse(p, R, branch=(shoulder, elbow, wrist))
+                except LimitError:
+                    continue  # that branch cannot reach the pose
+                p2, R2 = r3_kinematics.forward(q)
+                np.testing.assert_allclose(p2, p, atol=1e-10)
+                np.testing.assert_allclose(R2, R, atol=1e-10)
+                np.testing.assert_array_equal(r3_kinematics.branch(q[0]), [shoulder, elbow, wrist])
+
+
+def test_unreachable_pose_names_the_sample(r3_kinematics):
+    p, R = r3_kinematics.forward(np.tile(HOME, (3, 1)))
+    p[2] = [4.0, 0.0, 1.0]
+    with pytest.raises(LimitError, match="sample 2"):
+        r3_kinematics.inverse(p, R)
+
+
+def test_joint_ranges_are_checked(rng):
+    kin = pl.kinematics.manutec_r3_kinematics(position_min=np.full(6, -2.0), position_max=np.full(6, 2.0))
+    q = np.tile(HOME, (4, 1))
+    q[3, 2] = 2.1
+    p, R = kin.forward(q)
+    with pytest.raises(LimitError, match="sample 3, joint 2"):
+        kin.inverse(p, R, branch=kin.branch(HOME), q_ref=q)
+
+
+def test_bad_shapes(r3_kinematics):
+    with pytest.raises(ShapeError, match="q: expected 6 joints"):
+        r3_kinematics.forward(np.zeros((2, 5)))
+    with pytest.raises(ShapeError, match="position: expected shape"):
+        r3_kinematics.inverse(np.zeros(3), np.eye(3))
+    with pytest.raises(ValueError, match="q: sample 0, joint 1"):
+        r3_kinematics.forward(np.array([0, np.nan, 0, 0, 0, 0.0]))
+
+
+def test_inputs_are_not_modified(r3_kinematics):
+    q = np.tile(HOME, (3, 1))
+    p, R = r3_kinematics.forward(q)
+    p0, R0, q0 = p.copy(), R.copy(), q.copy()
+    r3_kinematics.inverse(p, R, q_ref=q)
+    np.testing.assert_array_equal(p, p0)
+    np.testing.assert_array_equal(R, R0)
+    np.testing.assert_array_equal(q, q0)

@@ -1,0 +1,117 @@
+import numpy as np
+import pytest
+
+import pathlearn as pl
+from pathlearn.errors import LimitError, NonFiniteError, ShapeError
+
+HOME = pl.kinematics.MANUTEC_R3_HOME
+
+
+@pytest.fixture(scope="module")
+def centre():
+    return pl.kinematics.manutec_r3_kinematics().position(HOME) + [0.0, 0.15, 0.0]
+
+
+@pytest.mark.parametrize("plane", ["horizontal", "vertical", "xz"])
+def test_circle_geometry_speed_and_rest(centre, plane):
+    path = pl.paths.circle(center=centre, radius=0.15, speed=0.5, plane=plane, turns=2)
+    r = np.linalg.norm(path.position - centre, axis=1)
+    np.testing.assert_allclose(r, 0.15, atol=1e-12)
+    normal = np.cross(*[np.array(a) for a in pl.paths.PLANES[plane]])
+    np.testing.assert_allclose((path.position - centre) @ normal, 0.0, atol=1e-12)
+    v = np.gradient(path.position, path.dt, axis=0)
+    speed = np.linalg.norm(v, axis=1)
+    assert abs(speed.max() - 0.5) < 1e-3  # reaches the requested speed (central differences)
+    assert speed[:1].max() < 1e-4 and speed[-60:].max() < 1e-12  # starts and stops at rest
+    np.testing.assert_allclose(path.position[0], path.position[-1], atol=1e-12)  # whole turns
+    assert abs(path.length - 2 * 2 * np.pi * 0.15) < 1e-4
+
+
+def test_profile_limits_acceleration_and_jerk():
+    dt = 0.001
+    s = pl.paths.cycloidal_profile(1.0, speed=0.5, accel=2.0, dt=dt)
+    a = np.diff(s, 2) / dt**2
+    j = np.diff(s, 3) / dt**3
+    assert np.abs(a).max() <= 2.0 * (1 + 1e-3)
+    T = 2 * 0.5 / 2.0
+    assert np.abs(j).max() <= 2 * np.pi * 2.0 / T * (1 + 1e-2)
+    assert s[0] == 0.0 and s[-1] == 1.0 and np.all(np.diff(s) >= 0)
+
+
+def test_short_path_lowers_the_cruise_speed():
+    s = pl.paths.cycloidal_profile(0.01, speed=1.0, accel=2.0, dt=0.001)
+    v = np.diff(s) / 0.001
+    assert v.max() <= np.sqrt(0.01 * 2.0) * 1.001
+    assert s[-1] == 0.01
+
+
+def test_rectangle_length_corners_and_speed(centre):
+    rc = 0.03
+    path = pl.paths.rectangle(center=centre, width=0.4, height=0.2, speed=0.375, corner_radius=rc, settle=0.0)
+    expected = 2 * (0.4 + 0.2) - 8 * rc + 2 * np.pi * rc
+    # the polyline through 3 mm samples cuts the 30 mm corners short by ~s³/24r² per sample
+    assert 0 < expected - path.length < 1e-4
+    rel = path.position - centre
+    assert np.abs(rel[:, 0]).max() <= 0.2 + 1e-12 and np.abs(rel[:, 1]).max() <= 0.1 + 1e-12
+    np.testing.assert_allclose(rel[:, 2], 0.0, atol=1e-12)
+    assert abs(path.speed.max() - 0.375) < 1e-3
+
+
+def test_line_and_sampled(centre):
+    path = pl.paths.line(centre, centre + [0.2, 0, 0], speed=0.25, settle=0.1)
+    np.testing.assert_allclose(path.position[-1], centre + [0.2, 0, 0])
+    again = pl.paths.sampled(path.position, dt=path.dt, orientation="downside")
+    np.testing.assert_array_equal(again.position, path.position)
+
+
+def test_concatenate_requires_continuity(centre):
+    a = pl.paths.circle(center=centre, radius=0.1, speed=0.3, settle=0.0)
+    b = pl.paths.circle(center=centre, radius=0.1, speed=0.3, plane="xz", start_angle=-np.pi / 2, settle=0.0)
+    # both start at centre - 0.1 * (their second axis): y for the horizontal circle, z for xz
+    with pytest.raises(ValueError, match=r"paths\[1\]: starts .* mm away"):
+        pl.paths.concatenate(a, b)
+    c = pl.paths.circle(center=a.position[0] + [0, 0, 0.1], radius=0.1, speed=0.3, plane="vertical", settle=0.0)
+    joined = pl.paths.concatenate(a, c)
+    assert joined.n_samples == a.n_samples + c.n_samples - 1
+
+
+def test_bad_path_input():
+    with pytest.raises(NonFiniteError, match="positions: sample 1, joint 2"):
+        pl.paths.sampled([[0, 0, 0], [0, 0, np.nan]], dt=0.008)
+    with pytest.raises(ShapeError, match="positions: expected 3 joints"):
+        pl.paths.sampled(np.zeros((4, 2)), dt=0.008)
+    with pytest.raises(ValueError, match="plane: expected one of"):
+        pl.paths.circle(center=(1, 0, 1), radius=0.1, speed=0.2, plane="diagonal")
+    with pytest.raises(ValueError, match="radius: expected a finite number > 0"):
+        pl.paths.circle(center=(1, 0, 1), radius=-0.1, speed=0.2)
+    with pytest.raises(ValueError, match="orientation: expected one of"):
+        pl.paths.circle(center=(1, 0, 1), radius=0.1, speed=0.2, orientation="sideways")
+    with pytest.raises(ValueError, match="corner_radius"):
+        pl.paths.rectangle(center=(1, 0, 1), width=0.1, height=0.1, speed=0.2, corner_radius=0.06)
+
+
+def test_to_joints_follows_the_path(centre):
+    kin = pl.kinematics.manutec_r3_kinematics()
+    path = pl.paths.circle(center=centre, radius=0.15, speed=0.5)
+    q = pl.paths.to_joints(path, kin, q0=HOME)
+    p, R = kin.forward(q)
+    np.testing.assert_allclose(p, path.position, atol=1e-10)
+    np.testing.assert_allclose(R, path.rotation, atol=1e-10)
+    assert np.abs(np.diff(q, axis=0)).max() < 0.05
+    np.testing.assert_allclose(q[:, 3], 0.0, atol=1e-12)  # constant orientation: joint 4 not moved
+    np.testing.assert_array_equal(kin.branch(q[0]), kin.branch(HOME))
+
+
+def test_to_joints_names_sample_and_joint_outside_limits(centre):
+    kin = pl.kinematics.manutec_r3_kinematics()
+    path = pl.paths.circle(center=centre, radius=0.15, speed=0.5)
+    q = pl.paths.to_joints(path, kin, q0=HOME)
+    q_min, q_max = q.min(axis=0), q.max(axis=0)
+    narrow = pl.kinematics.manutec_r3_kinematics(position_min=q_min - 1, position_max=q_max - [0, 0, 0.01, 0, 0, 0] + [1, 1, 0, 1, 1, 1])
+    with pytest.raises(LimitError, match=r"path: sample \d+, joint 2"):
+        pl.paths.to_joints(path, narrow, q0=HOME)
+    slow = pl.JointLimits(position_min=-np.full(6, 6.0), position_max=np.full(6, 6.0), speed=[3, 0.1, 5, 3, 3, 4], acceleration=np.full(6, 60.0))
+    with pytest.raises(LimitError, match="path: the speed from sample .* on joint 1"):
+        pl.paths.to_joints(path, kin, q0=HOME, limits=slow)
+    with pytest.raises(LimitError, match="out of the arm's reach"):
+        pl.paths.to_joints(pl.paths.circle(center=(3.0, 0, 1.0), radius=0.1, speed=0.2), kin)
