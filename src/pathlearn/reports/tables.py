@@ -1,0 +1,55 @@
+"""Plain-text tables in the paper's layout, each of our values beside the paper's."""
+
+from __future__ import annotations
+
+from .paper import TABLE1, TABLE2
+
+#: Table 1 rows: JSON key -> (label, unit)
+CRITERIA = {
+    **{f"joint{j}_mrad": (f"pose error of joint {j}", "mrad") for j in range(1, 7)},
+    "pose_mm": ("cartesian pose error", "mm"),
+    "path_mm": ("cartesian path error", "mm"),
+    "trailing_mm": ("cartesian trailing error", "mm"),
+}
+#: Table 1 columns: JSON key -> heading
+COLUMNS = {"without": "without learning", "commands": "mod. of commands", "feedforward": "feedforward control"}
+
+
+def _cell(ours, paper) -> str:
+    ours_s = "-" if ours is None else f"{ours:.3f}"
+    paper_s = "-" if paper is None else f"{paper:.3f}"
+    return f"{ours_s:>8} ({paper_s:>7})"
+
+
+def format_table1(ours: dict, paper: dict = TABLE1) -> str:
+    """Table 1: the nine criteria for each column of ``ours`` (``without``, ``commands``,
+    ``feedforward`` -> criterion -> value), as ``ours (paper)``."""
+    columns = [c for c in COLUMNS if c in ours]
+    label_w = max(len(label) + len(unit) + 3 for label, unit in CRITERIA.values())
+    head = " " * label_w + "".join(f"{COLUMNS[c]:>20}" for c in columns)
+    lines = ["Table 1. Horizontal circle at 375 mm/s: ours (paper)", head]
+    for key, (label, unit) in CRITERIA.items():
+        cells = "".join(f"{_cell(ours[c].get(key), paper.get(c, {}).get(key)):>20}" for c in columns)
+        lines.append(f"{label + ' [' + unit + ']':<{label_w}}{cells}")
+    return "\n".join(lines)
+
+
+def format_table2(rows: list[dict], paper: list[dict] = TABLE2) -> str:
+    """Table 2: per path and speed the Cartesian pose error [mm] without and with feedforward,
+    as ``ours (paper)``; rows are matched to the paper's by ``path`` and ``speed_mm_s``."""
+    ref = {(r["path"], r["speed_mm_s"]): r for r in paper}
+    path_w = max([len(r["path"]) for r in rows] + [4])
+    lines = [
+        "Table 2. Cartesian pose error [mm]: ours (paper)",
+        f"{'path':<{path_w}} {'speed':>9} {'without feedforward':>20} {'with feedforward':>20}",
+    ]
+    previous = None
+    for r in rows:
+        p = ref.get((r["path"], r["speed_mm_s"]), {})
+        name = r["path"] if r["path"] != previous else ""
+        previous = r["path"]
+        lines.append(
+            f"{name:<{path_w}} {r['speed_mm_s']:>4} mm/s"
+            f"{_cell(r['without_mm'], p.get('without_mm')):>20} {_cell(r['feedforward_mm'], p.get('feedforward_mm')):>20}"
+        )
+    return "\n".join(lines)
