@@ -1,0 +1,39 @@
+"""Real-time factor of the simulated Manutec r3: a 10 s six-axis run after JIT warm-up.
+
+The kernels are compiled with ``cache=True``: the first call on a machine compiles and writes
+the cache, later processes load it. The warm-up time printed below is that first call (cache
+load or compile); the timed runs are then pure simulation at 1 kHz servo rate.
+
+Run: ``python benchmarks/bench_sim.py``
+"""
+
+import time
+
+import numpy as np
+
+import pathlearn as pl
+
+
+def main(duration: float = 10.0, repeats: int = 5) -> None:
+    t0 = time.perf_counter()
+    robot = pl.sim.ManutecR3()
+    robot.execute(np.tile(robot.home, (3, 1)))
+    warm_up = time.perf_counter() - t0
+
+    t = np.arange(int(round(duration / robot.dt)) + 1) * robot.dt
+    phase = np.linspace(0.0, np.pi, 6)
+    commands = robot.home + 0.3 * np.sin(2 * np.pi * 0.3 * t[:, None] + phase) * (1 - np.cos(2 * np.pi * t[:, None] / duration)) / 2
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        robot.execute(commands)
+        times.append(time.perf_counter() - start)
+    best = min(times)
+    steps = (len(t) - 1) * robot.parameters.servo_substeps
+    print(f"warm-up (JIT compile or cache load): {warm_up:.2f} s")
+    print(f"{duration:g} s six-axis run, {steps} servo steps: best {best * 1e3:.1f} ms, median {np.median(times) * 1e3:.1f} ms")
+    print(f"real-time factor: {duration / best:.0f}x ({best / steps * 1e6:.2f} us per 1 ms servo step)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,591 @@
+"""Compiled kernels of the simulated robot: rigid-body dynamics, drive trains, servo cascade.
+
+Everything numba compiles lives in this one module on purpose: numba's on-disk cache
+(``cache=True``) is invalidated only when the file defining a function changes, not when a
+function it calls from another file does, so a split would let a stale cache run old code.
+
+Rigid-body dynamics
+-------------------
+All quantities are in the world frame (base at the origin, z up), SI units. The chain is
+described by a :class:`Chain` of arrays: joint ``i`` sits at ``offsets[i]`` in the frame of joint
+``i - 1`` (the world for joint 0) and turns about ``axes[i]`` of that frame; at ``q = 0`` every joint
+frame is parallel to the world. Body ``i`` moves with joint ``i``. The mass matrix comes from the
+composite-rigid-body algorithm, the bias forces (Coriolis, centrifugal and gravity,
+``C(q, qd) qd + g(q)``) from recursive Newton-Euler; both share one kinematics pass. Functions
+ending in ``_into`` write into preallocated arrays (the simulator's inner loop calls them a
+thousand times per simulated second); the others allocate their result.
+
+Drive trains, servo cascade, command interface
+----------------------------------------------
+One call of :func:`simulate` runs a whole trajectory: per command cycle it samples the encoders
+and the true link angles, then runs ``servo.substeps`` servo periods of ``servo.h`` seconds, each
+with the per-axis P/PI cascade on the motor side, the current loops (exact zero-order-hold
+discretisation), the drive trains and the link dynamics.
+
+Axis layout: the first ``n_elastic`` axes have an elastic gear (motor and link are separate
+bodies joined by a spring-damper on the motor side, friction on the motor); the remaining axes
+are rigid (motor inertia reflected to the joint as armature, friction on the joint side).
+Mechanics are integrated with semi-implicit (symplectic) Euler; Coulomb friction with stiction
+is an implicit velocity projection: an axis sticks when friction can stop it within one servo
+period, which neither chatters nor needs smoothing.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+
+class Chain(NamedTuple):
+    """Arrays describing an ``n``-joint serial chain (world frame, SI units).
+
+    offsets : (n, 3) m, position of joint i in the frame of joint i - 1
+    axes : (n, 3), unit rotation axis of joint i in its own frame
+    masses : (n,) kg, mass of body i
+    coms : (n, 3) m, centre of mass of body i in the frame of joint i
+    inertias : (n, 3, 3) kg m², inertia of body i about its centre of mass, frame of joint i
+    armature : (n,) kg m², rotor inertia reflected to joint i (added to the mass matrix diagonal)
+    gravity : (3,) m/s², gravitational acceleration, e.g. (0, 0, -9.81)
+    """
+
+    offsets: np.ndarray
+    axes: np.ndarray
+    masses: np.ndarray
+    coms: np.ndarray
+    inertias: np.ndarray
+    armature: np.ndarray
+    gravity: np.ndarray
+
+
+class Workspace(NamedTuple):
+    """Work arrays of one dynamics evaluation: a kinematics pass and scratch space.
+
+    The first five are world-frame results of :func:`kinematics_into`:
+
+    rot : (n, 3, 3), orientation of joint frame i
+    origin : (n, 3) m, position of joint i
+    axis : (n, 3), rotation axis of joint i
+    com : (n, 3) m, centre of mass of body i
+    inertia : (n, 3, 3) kg m², inertia of body i about its centre of mass
+    force, torque : (n, 3) N, N m, scratch of :func:`inverse_dynamics_into`
+    scratch : (4, 3), scratch vectors
+    """
+
+    rot: np.ndarray
+    origin: np.ndarray
+    axis: np.ndarray
+    com: np.ndarray
+    inertia: np.ndarray
+    force: np.ndarray
+    torque: np.ndarray
+    scratch: np.ndarray
+
+
+@njit(cache=True)
+def new_workspace(n):
+    """Allocate the work arrays of :class:`Workspace` for an ``n``-joint chain."""
+    return Workspace(
+        rot=np.empty((n, 3, 3)),
+        origin=np.empty((n, 3)),
+        axis=np.empty((n, 3)),
+        com=np.empty((n, 3)),
+        inertia=np.empty((n, 3, 3)),
+        force=np.empty((n, 3)),
+        torque=np.empty((n, 3)),
+        scratch=np.empty((4, 3)),
+    )
+
+
+@njit(cache=True)
+def _cross(a, b, out):
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@njit(cache=True)
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit(cache=True)
+def kinematics_into(chain, q, kin):
+    """Fill ``kin`` (:class:`Workspace`) with the world-frame pose of every joint and body.
+
+    Parameters
+    ----------
+    chain : Chain
+    q : (n,) rad, joint angles
+    kin : Workspace, overwritten
+    """
+    n = q.shape[0]
+    local = np.empty((3, 3))
+    prev = np.eye(3)
+    prev_origin = np.zeros(3)
+    for i in range(n):
+        # Rodrigues' formula for the joint rotation about its unit axis
+        x, y, z = chain.axes[i, 0], chain.axes[i, 1], chain.axes[i, 2]
+        c, s = np.cos(q[i]), np.sin(q[i])
+        t = 1.0 - c
+        local[0, 0], local[0, 1], local[0, 2] = t * x * x + c, t * x * y - s * z, t * x * z + s * y
+        local[1, 0], local[1, 1], local[1, 2] = t * x * y + s * z, t * y * y + c, t * y * z - s * x
+        local[2, 0], local[2, 1], local[2, 2] = t * x * z - s * y, t * y * z + s * x, t * z * z + c
+        for r in range(3):
+            kin.origin[i, r] = prev_origin[r] + (
+                prev[r, 0] * chain.offsets[i, 0] + prev[r, 1] * chain.offsets[i, 1] + prev[r, 2] * chain.offsets[i, 2]
+            )
+            kin.axis[i, r] = prev[r, 0] * x + prev[r, 1] * y + prev[r, 2] * z
+            for col in range(3):
+                kin.rot[i, r, col] = prev[r, 0] * local[0, col] + prev[r, 1] * local[1, col] + prev[r, 2] * local[2, col]
+        R = kin.rot[i]
+        for r in range(3):
+            kin.com[i, r] = kin.origin[i, r] + R[r, 0] * chain.coms[i, 0] + R[r, 1] * chain.coms[i, 1] + R[r, 2] * chain.coms[i, 2]
+        # inertia about the centre of mass, rotated to the world: R I R^T
+        I = chain.inertias[i]
+        for r in range(3):
+            for col in range(3):
+                local[r, col] = R[r, 0] * I[0, col] + R[r, 1] * I[1, col] + R[r, 2] * I[2, col]
+        for r in range(3):
+            for col in range(3):
+                kin.inertia[i, r, col] = local[r, 0] * R[col, 0] + local[r, 1] * R[col, 1] + local[r, 2] * R[col, 2]
+        prev = kin.rot[i]
+        prev_origin = kin.origin[i]
+
+
+@njit(cache=True)
+def mass_matrix_into(chain, kin, M):
+    """Joint-space mass matrix by the composite-rigid-body algorithm, armature included.
+
+    Parameters
+    ----------
+    chain : Chain
+    kin : Workspace, filled by :func:`kinematics_into` for the current ``q``
+    M : (n, n) kg m², overwritten
+    """
+    n = kin.origin.shape[0]
+    mass = 0.0
+    moment = np.zeros(3)  # sum of m c over the composite body (kg m)
+    inertia = np.zeros((3, 3))  # composite inertia about the world origin (kg m²)
+    v0 = np.empty(3)
+    lin = np.empty(3)
+    ang = np.empty(3)
+    tmp = np.empty(3)
+    for i in range(n - 1, -1, -1):
+        m = chain.masses[i]
+        c = kin.com[i]
+        cc = _dot(c, c)
+        mass += m
+        for r in range(3):
+            moment[r] += m * c[r]
+            for col in range(3):
+                inertia[r, col] += kin.inertia[i, r, col] - m * c[r] * c[col]
+            inertia[r, r] += m * cc
+        # momentum of bodies i..n-1 turning at unit rate about axis i through origin i
+        z = kin.axis[i]
+        _cross(kin.origin[i], z, v0)  # velocity of the point at the world origin
+        _cross(z, moment, lin)
+        for r in range(3):
+            lin[r] += mass * v0[r]
+        _cross(moment, v0, ang)
+        for r in range(3):
+            ang[r] += inertia[r, 0] * z[0] + inertia[r, 1] * z[1] + inertia[r, 2] * z[2]
+        for j in range(i + 1):
+            _cross(kin.origin[j], lin, tmp)  # moment about joint j's origin = ang - o_j x lin
+            value = kin.axis[j, 0] * (ang[0] - tmp[0]) + kin.axis[j, 1] * (ang[1] - tmp[1]) + kin.axis[j, 2] * (ang[2] - tmp[2])
+            M[i, j] = value
+            M[j, i] = value
+        M[i, i] += chain.armature[i]
+
+
+@njit(cache=True)
+def inverse_dynamics_into(chain, kin, qd, qdd, tau):
+    """Joint torques ``M(q) qdd + C(q, qd) qd + g(q)`` by recursive Newton-Euler.
+
+    Parameters
+    ----------
+    chain : Chain
+    kin : Workspace, filled by :func:`kinematics_into` for the current ``q``
+    qd : (n,) rad/s
+    qdd : (n,) rad/s²
+    tau : (n,) N m, overwritten
+    """
+    n = qd.shape[0]
+    omega = np.zeros(3)
+    alpha = np.zeros(3)
+    acc = np.empty(3)  # acceleration of the current joint's origin
+    for r in range(3):
+        acc[r] = -chain.gravity[r]
+    force = kin.force
+    torque = kin.torque
+    d, t1, t2, wz = kin.scratch[0], kin.scratch[1], kin.scratch[2], kin.scratch[3]
+    prev_origin = np.zeros(3)
+    for i in range(n):
+        z = kin.axis[i]
+        # the origin of joint i is fixed on body i - 1
+        for r in range(3):
+            d[r] = kin.origin[i, r] - prev_origin[r]
+        _cross(alpha, d, t1)
+        _cross(omega, d, t2)
+        _cross(omega, t2, d)
+        for r in range(3):
+            acc[r] += t1[r] + d[r]
+        for r in range(3):
+            wz[r] = z[r] * qd[i]
+        _cross(omega, wz, t1)
+        for r in range(3):
+            alpha[r] += z[r] * qdd[i] + t1[r]
+            omega[r] += wz[r]
+        # acceleration of body i's centre of mass and the forces it needs
+        for r in range(3):
+            d[r] = kin.com[i, r] - kin.origin[i, r]
+        _cross(alpha, d, t1)
+        _cross(omega, d, t2)
+        _cross(omega, t2, wz)
+        m = chain.masses[i]
+        for r in range(3):
+            force[i, r] = m * (acc[r] + t1[r] + wz[r])
+        I = kin.inertia[i]
+        for r in range(3):
+            t1[r] = I[r, 0] * omega[0] + I[r, 1] * omega[1] + I[r, 2] * omega[2]
+        _cross(omega, t1, t2)
+        for r in range(3):
+            torque[i, r] = I[r, 0] * alpha[0] + I[r, 1] * alpha[1] + I[r, 2] * alpha[2] + t2[r]
+        prev_origin = kin.origin[i]
+    # backward pass: force and moment (about joint i's origin) that joint i transmits
+    f = np.zeros(3)
+    nm = np.zeros(3)
+    for i in range(n - 1, -1, -1):
+        if i < n - 1:
+            for r in range(3):
+                d[r] = kin.origin[i + 1, r] - kin.origin[i, r]
+            _cross(d, f, t1)
+            for r in range(3):
+                nm[r] += t1[r]
+        for r in range(3):
+            d[r] = kin.com[i, r] - kin.origin[i, r]
+        _cross(d, force[i], t1)
+        for r in range(3):
+            nm[r] += torque[i, r] + t1[r]
+            f[r] += force[i, r]
+        tau[i] = _dot(kin.axis[i], nm) + chain.armature[i] * qdd[i]
+
+
+@njit(cache=True)
+def cholesky_into(M, L):
+    """Lower Cholesky factor ``L`` (overwritten) of the symmetric positive definite ``M``."""
+    n = M.shape[0]
+    for j in range(n):
+        s = M[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        L[j, j] = np.sqrt(s)
+        for i in range(j + 1, n):
+            s = M[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / L[j, j]
+            L[j, i] = 0.0
+
+
+@njit(cache=True)
+def cholesky_solve_into(L, b, x):
+    """Solve ``L L^T x = b`` for ``x`` (overwritten; may be ``b`` itself)."""
+    n = b.shape[0]
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= L[i, k] * x[k]
+        x[i] = s / L[i, i]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        for k in range(i + 1, n):
+            s -= L[k, i] * x[k]
+        x[i] = s / L[i, i]
+
+
+@njit(cache=True)
+def mass_matrix(chain, q):
+    """(n, n) kg m², joint-space mass matrix at ``q`` (n,) rad, armature included."""
+    n = q.shape[0]
+    kin = new_workspace(n)
+    kinematics_into(chain, q, kin)
+    M = np.empty((n, n))
+    mass_matrix_into(chain, kin, M)
+    return M
+
+
+@njit(cache=True)
+def bias_forces(chain, q, qd):
+    """(n,) N m, ``C(q, qd) qd + g(q)`` at ``q`` (n,) rad, ``qd`` (n,) rad/s: the torques of zero acceleration."""
+    n = q.shape[0]
+    kin = new_workspace(n)
+    kinematics_into(chain, q, kin)
+    tau = np.empty(n)
+    inverse_dynamics_into(chain, kin, qd, np.zeros(n), tau)
+    return tau
+
+
+@njit(cache=True)
+def forward_dynamics(chain, q, qd, tau):
+    """(n,) rad/s², joint accelerations under joint torques ``tau`` (n,) N m."""
+    n = q.shape[0]
+    kin = new_workspace(n)
+    kinematics_into(chain, q, kin)
+    M = np.empty((n, n))
+    mass_matrix_into(chain, kin, M)
+    rhs = np.empty(n)
+    inverse_dynamics_into(chain, kin, qd, np.zeros(n), rhs)
+    for i in range(n):
+        rhs[i] = tau[i] - rhs[i]
+    L = np.empty((n, n))
+    cholesky_into(M, L)
+    cholesky_solve_into(L, rhs, rhs)
+    return rhs
+
+
+@njit(cache=True)
+def joint_frames(chain, q):
+    """World pose of every joint frame: rotations (n, 3, 3) and origins (n, 3) m at ``q`` (n,) rad."""
+    kin = new_workspace(q.shape[0])
+    kinematics_into(chain, q, kin)
+    return kin.rot, kin.origin
+
+
+class Drives(NamedTuple):
+    """Per-axis drive-train arrays, ``n`` axes of which the first ``n_elastic`` are elastic.
+
+    ratio : (n,), gear ratio i, motor angle = i * joint angle
+    motor_inertia : (n,) kg m², rotor inertia (used as a body on the elastic axes only)
+    torque_constant : (n,) N m/A
+    stiffness, damping : (n_elastic,) N m/rad, N m s/rad, gear spring-damper (motor side)
+    rv0, rv1, peak : (n,) N m, N m s/rad, 1; Coulomb level, viscous coefficient and stiction
+        factor of the friction, motor side on the elastic axes, joint side on the rigid ones
+    current_limit : (n,) A, bound of the current reference
+    current_step : (n, 3, 3), exact one-period update of each current loop: rows give the next
+        current, the next current rate and the mean current over the period, columns are the
+        coefficients of the current, its rate and the (held) current reference
+    """
+
+    ratio: np.ndarray
+    motor_inertia: np.ndarray
+    torque_constant: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    rv0: np.ndarray
+    rv1: np.ndarray
+    peak: np.ndarray
+    current_limit: np.ndarray
+    current_step: np.ndarray
+
+
+class Servo(NamedTuple):
+    """Controller and interface values.
+
+    kp : (n,) 1/s, position gain, v_ref = kp * (reference - encoder) on the motor side
+    ks : (n,) A s/rad, speed gain of the PI speed loop
+    integral_time : (n,) s, integral time of the PI speed loop
+    dead_time : (n,) int, command cycles between a command and the start of its execution
+    count : (n,) rad, motor angle of one encoder count
+    substeps : int, servo periods per command cycle
+    h : float s, servo period
+    """
+
+    kp: np.ndarray
+    ks: np.ndarray
+    integral_time: np.ndarray
+    dead_time: np.ndarray
+    count: np.ndarray
+    substeps: int
+    h: float
+
+
+@njit(cache=True)
+def _quantize(angle, count):
+    """Nearest multiple of ``count`` (rad) to ``angle`` (rad)."""
+    return count * np.floor(angle / count + 0.5)
+
+
+@njit(cache=True)
+def _friction_impulse(v_free, inv_inertia, h, rv0, peak):
+    """Coulomb impulse (N m s) over one period ``h`` on an axis whose speed would be ``v_free``.
+
+    The axis sticks (the impulse stops it) when static friction ``peak * rv0`` can stop it
+    within the period; otherwise it slides against kinetic friction ``rv0``.
+    """
+    if abs(v_free) <= inv_inertia * h * peak * rv0:
+        return -v_free / inv_inertia
+    return -h * rv0 if v_free > 0 else h * rv0
+
+
+@njit(cache=True)
+def equilibrium(chain, drives, servo, u0):
+    """Static equilibrium at command ``u0`` (n,) rad.
+
+    The motor encoders read the quantized ``ratio * u0``; the elastic axes' links hang deflected by
+    gravity through the gear springs (a fixed point, solved to round-off).
+
+    Returns
+    -------
+    q : (n,) rad, link angles
+    theta : (n_elastic,) rad, motor angles of the elastic axes
+    hold : (n,) A, holding currents
+    """
+    n = u0.shape[0]
+    ne = drives.stiffness.shape[0]
+    motor = np.empty(n)
+    for j in range(n):
+        motor[j] = _quantize(drives.ratio[j] * u0[j], servo.count[j])
+    q = motor / drives.ratio
+    kin = new_workspace(n)
+    zero = np.zeros(n)
+    g = np.empty(n)
+    for _ in range(100):
+        kinematics_into(chain, q, kin)
+        inverse_dynamics_into(chain, kin, zero, zero, g)
+        change = 0.0
+        for j in range(ne):
+            new = (motor[j] - g[j] / (drives.ratio[j] * drives.stiffness[j])) / drives.ratio[j]
+            change = max(change, abs(new - q[j]))
+            q[j] = new
+        if change <= 1e-15:
+            break
+    kinematics_into(chain, q, kin)
+    inverse_dynamics_into(chain, kin, zero, zero, g)
+    hold = g / (drives.ratio * drives.torque_constant)
+    return q, motor[:ne].copy(), hold
+
+
+@njit(cache=True)
+def simulate(chain, drives, servo, commands, noise, q0, theta0, hold):
+    """Execute joint position commands from rest in the equilibrium ``q0, theta0, hold``.
+
+    Parameters
+    ----------
+    chain : Chain, the links (armature of the rigid axes included)
+    drives : Drives
+    servo : Servo
+    commands : (N, n) rad, command k applies from ``t_k = k * substeps * h``
+    noise : (N, n) rad, link-side measurement noise added before quantization of sample k
+    q0, theta0, hold : the start, as returned by :func:`equilibrium` for ``commands[0]``
+
+    Returns
+    -------
+    measured : (N, n) rad, encoder counts times the link-side resolution, sampled at ``t_k``
+    true : (N, n) rad, link angles at ``t_k``
+    """
+    N, n = commands.shape
+    ne = drives.stiffness.shape[0]
+    h = servo.h
+    q = q0.copy()
+    theta = theta0.copy()
+    v = np.zeros(n)
+    omega = np.zeros(ne)
+    integral = servo.integral_time * hold / servo.ks  # PI state preloaded with the holding current
+    current = np.zeros((n, 2))  # current (A) and its rate (A/s) of each current loop
+    current[:, 0] = hold
+    measured = np.empty((N, n))
+    true = np.empty((N, n))
+    reference = np.empty(n)
+    motor_torque = np.empty(n)
+    spring = np.empty(ne)
+    kin = new_workspace(n)
+    M = np.empty((n, n))
+    L = np.empty((n, n))
+    zero = np.zeros(n)
+    rhs = np.empty(n)
+    v_new = np.empty(n)
+    nr = n - ne
+    W = np.empty((nr, n))  # columns of M^-1 belonging to the rigid (joint-friction) axes
+    impulse = np.zeros(nr)
+    for k in range(N):
+        for j in range(n):
+            motor_angle = theta[j] if j < ne else drives.ratio[j] * q[j]
+            counts = np.floor((motor_angle + drives.ratio[j] * noise[k, j]) / servo.count[j] + 0.5)
+            measured[k, j] = counts * servo.count[j] / drives.ratio[j]
+            true[k, j] = q[j]
+        if k == N - 1:
+            break
+        for s in range(servo.substeps):
+            frac = s / servo.substeps
+            for j in range(n):
+                # the command d cycles late, linearly interpolated between two command rows
+                a = max(k - servo.dead_time[j] - 1, 0)
+                b = max(k - servo.dead_time[j], 0)
+                reference[j] = commands[a, j] + frac * (commands[b, j] - commands[a, j])
+            # --- servo cascade on the motor side ---------------------------------------------
+            for j in range(n):
+                if j < ne:
+                    angle, speed = theta[j], omega[j]
+                else:
+                    angle, speed = drives.ratio[j] * q[j], drives.ratio[j] * v[j]
+                error = servo.kp[j] * (
+                    _quantize(drives.ratio[j] * reference[j], servo.count[j]) - _quantize(angle, servo.count[j])
+                ) - speed
+                i_ref = servo.ks[j] * (error + integral[j] / servo.integral_time[j])
+                limit = drives.current_limit[j]
+                if i_ref > limit:
+                    i_ref = limit
+                    if error < 0.0:  # anti-windup: integrate only back out of saturation
+                        integral[j] += h * error
+                elif i_ref < -limit:
+                    i_ref = -limit
+                    if error > 0.0:
+                        integral[j] += h * error
+                else:
+                    integral[j] += h * error
+                S = drives.current_step[j]
+                c0, c1 = current[j, 0], current[j, 1]
+                motor_torque[j] = drives.torque_constant[j] * (S[2, 0] * c0 + S[2, 1] * c1 + S[2, 2] * i_ref)
+                current[j, 0] = S[0, 0] * c0 + S[0, 1] * c1 + S[0, 2] * i_ref
+                current[j, 1] = S[1, 0] * c0 + S[1, 1] * c1 + S[1, 2] * i_ref
+            # --- links: M(q) qdd = tau - C qd - g --------------------------------------------
+            kinematics_into(chain, q, kin)
+            mass_matrix_into(chain, kin, M)
+            inverse_dynamics_into(chain, kin, v, zero, rhs)
+            for j in range(n):
+                if j < ne:
+                    spring[j] = drives.stiffness[j] * (theta[j] - drives.ratio[j] * q[j]) + drives.damping[j] * (
+                        omega[j] - drives.ratio[j] * v[j]
+                    )
+                    rhs[j] = drives.ratio[j] * spring[j] - rhs[j]
+                else:
+                    rhs[j] = drives.ratio[j] * motor_torque[j] - drives.rv1[j] * v[j] - rhs[j]
+            cholesky_into(M, L)
+            cholesky_solve_into(L, rhs, rhs)
+            for j in range(n):
+                v_new[j] = v[j] + h * rhs[j]
+            # --- joint-side friction of the rigid axes: projected Gauss-Seidel on M^-1 --------
+            for r in range(nr):
+                W[r, :] = 0.0
+                W[r, ne + r] = 1.0
+                cholesky_solve_into(L, W[r], W[r])
+            for r in range(nr):
+                impulse[r] = 0.0
+            for _ in range(20):
+                change = 0.0
+                for r in range(nr):
+                    j = ne + r
+                    v_free = v_new[j]
+                    for c in range(nr):
+                        v_free += W[c, j] * impulse[c]
+                    v_free -= W[r, j] * impulse[r]
+                    new = _friction_impulse(v_free, W[r, j], h, drives.rv0[j], drives.peak[j])
+                    change = max(change, abs(new - impulse[r]))
+                    impulse[r] = new
+                if change <= 1e-12 * h:
+                    break
+            for r in range(nr):
+                for j in range(n):
+                    v_new[j] += W[r, j] * impulse[r]
+            # --- motors of the elastic axes, friction on the motor side --------------------
+            for j in range(ne):
+                inv_j = 1.0 / drives.motor_inertia[j]
+                w_free = omega[j] + h * inv_j * (motor_torque[j] - spring[j] - drives.rv1[j] * omega[j])
+                omega[j] = w_free + inv_j * _friction_impulse(w_free, inv_j, h, drives.rv0[j], drives.peak[j])
+                theta[j] += h * omega[j]
+            for j in range(n):
+                v[j] = v_new[j]
+                q[j] += h * v[j]
+    return measured, true

@@ -1,0 +1,241 @@
+"""The simulated Manutec r3: six axes, published parameters, position-controlled at 8 ms.
+
+:class:`ManutecR3` is a thin wrapper: it turns :class:`ManutecR3Parameters` into the arrays of
+the compiled kernels (:mod:`._kernel`) once, validates commands, and returns
+each execution as a :class:`pathlearn.Run`.
+
+What one execution simulates, per axis and at 1 kHz:
+
+- the command interface: command row ``k`` is sent at ``t_k = k * dt``; the axis executes it
+  ``dead_time`` cycles late, linearly interpolated ("fine interpolation") between rows, so the
+  servo reference over ``[t_k, t_k+1)`` runs from ``u[k - d - 1]`` to ``u[k - d]``. A step sent at
+  sample ``s`` first shows in ``measured`` at sample ``s + d + 1`` (eq. (1)'s ``n_t`` is ``d``),
+  provided it is large enough to break the motor free and turn it by one encoder count within
+  that cycle; smaller changes show later (stiction);
+- a P position loop on the motor encoder (reference and feedback in encoder counts) without
+  velocity feed-forward, ``v_ref = kp (i q_ref - phi_m)``, a PI speed loop on the motor speed
+  (tachometer) with anti-windup, the current limit, and the current loop
+  ``w² / (s² + 2 D w s + w²)`` discretised exactly;
+- elastic gears on axes 1-3 (motor and link joined by the gear spring-damper, friction on the
+  motor), rigid gears on axes 4-6 (motor inertia reflected as ``J i²``, friction on the joint),
+  Coulomb friction with stiction, and the rigid-body dynamics of the links and the payload.
+
+``measured`` is what the motor encoders report, divided by the gear ratio: link-side angles on
+the grid ``k * resolution``, blind to gear deflection. ``true`` is the link angles (what a laser
+tracker would see).
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+from scipy.linalg import expm
+
+from .._validation import as_vector, readonly
+from ..errors import LimitError
+from ..interfaces import JointLimits, Run
+from ..kinematics import DEFAULT_TOOL_OFFSET, MANUTEC_R3_HOME, manutec_r3_kinematics
+from ._kernel import Chain, Drives, Servo, equilibrium, simulate
+from .parameters import ManutecR3Parameters
+
+__all__ = ["ManutecR3"]
+
+
+class ManutecR3:
+    """Simulated six-axis position-controlled robot (a :class:`pathlearn.PositionControlledRobot`).
+
+    Parameters
+    ----------
+    parameters : ManutecR3Parameters, optional
+        Every value of the robot; defaults to ``ManutecR3Parameters()`` (published mechanics and
+        drives, controller tuned to the paper; see :mod:`pathlearn.sim.parameters`).
+    payload : float kg, optional
+        Overrides ``parameters.payload_mass`` (default 15 kg).
+    seed : int, optional
+        Overrides ``parameters.seed`` (default 0), the seed of the measurement noise.
+    kp : float or (6,) 1/s, optional
+        Overrides the position gains ``parameters.kp``.
+    dead_time : int or (6,) command cycles, optional
+        Overrides ``parameters.dead_time``.
+    encoder_counts : int or (6,) counts per motor revolution, optional
+        Overrides ``parameters.encoder_counts`` (default 2000).
+    noise : float or (6,) rad, optional
+        Overrides ``parameters.noise``, the standard deviation of link-side measurement noise
+        (default 0: quantization only).
+    tool_offset : (3,) m
+        Tool centre point in the flange frame, passed to :attr:`kinematics`; default
+        :data:`pathlearn.kinematics.DEFAULT_TOOL_OFFSET`.
+
+    Attributes
+    ----------
+    parameters : ManutecR3Parameters, with the overrides applied
+    n_joints : int, 6
+    dt : float s, command period (0.008)
+    limits : JointLimits, position limits and the maximum reference speeds and accelerations
+    resolution : (6,) rad, link-side angle of one encoder count
+    tool_offset : (3,) m
+
+    Notes
+    -----
+    Each :meth:`execute` draws its measurement noise from one generator seeded at construction:
+    two robots built alike produce the same sequence of runs; successive runs of one robot have
+    independent noise (with the default ``noise = 0`` every run of the same commands is equal).
+    """
+
+    n_joints = 6
+
+    def __init__(
+        self,
+        parameters: ManutecR3Parameters | None = None,
+        *,
+        payload=None,
+        seed=None,
+        kp=None,
+        dead_time=None,
+        encoder_counts=None,
+        noise=None,
+        tool_offset=DEFAULT_TOOL_OFFSET,
+    ):
+        if parameters is None:
+            parameters = ManutecR3Parameters()
+        elif not isinstance(parameters, ManutecR3Parameters):
+            raise TypeError(f"parameters: expected a ManutecR3Parameters, got {type(parameters).__name__}")
+        overrides = {
+            "payload_mass": payload,
+            "seed": seed,
+            "kp": kp,
+            "dead_time": dead_time,
+            "encoder_counts": encoder_counts,
+            "noise": noise,
+        }
+        overrides = {name: value for name, value in overrides.items() if value is not None}
+        p = parameters.replace(**overrides) if overrides else parameters
+        self.parameters = p
+        self.dt = p.dt
+        self.limits = JointLimits(p.position_min, p.position_max, p.speed_max, p.acceleration_max)
+        self.resolution = p.resolution
+        self.tool_offset = readonly(as_vector("tool_offset", tool_offset, size=3))
+        self._chain, self._drives, self._servo = numeric_model(p)
+        self._rng = np.random.default_rng(p.seed)
+
+    def __repr__(self) -> str:
+        p = self.parameters
+        return f"ManutecR3(payload={p.payload_mass:g} kg, seed={p.seed}, dead_time={p.dead_time.tolist()})"
+
+    @cached_property
+    def kinematics(self):
+        """:class:`pathlearn.kinematics.Kinematics` of this robot with its tool and joint ranges."""
+        return manutec_r3_kinematics(
+            tool_offset=self.tool_offset, position_min=self.limits.position_min, position_max=self.limits.position_max
+        )
+
+    @property
+    def home(self) -> np.ndarray:
+        """(6,) rad, mid-workspace configuration with the gripper downside (a fresh copy)."""
+        return np.array(MANUTEC_R3_HOME, dtype=np.float64)
+
+    def execute(self, commands) -> Run:
+        """Send joint position commands, one row every :attr:`dt`, and record the motion.
+
+        The robot starts at rest in static equilibrium at ``commands[0]`` (encoders at the
+        command, links deflected by gravity, speed integrators holding the load).
+
+        Parameters
+        ----------
+        commands : (n_samples, 6) rad
+            Row ``k`` is sent at ``k * dt``. Not modified.
+
+        Returns
+        -------
+        Run
+            ``measured[k]`` and ``true[k]`` (rad) are sampled at ``k * dt``.
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            Commands of the wrong shape or with NaN/inf, naming the sample and joint.
+        LimitError
+            Commands outside the position limits or faster than the speed or acceleration
+            limits, naming the sample and joint; or a start pose whose load the motors cannot
+            hold.
+        """
+        u = self.limits.check(commands, self.dt, name="commands")
+        q0, theta0, hold = equilibrium(self._chain, self._drives, self._servo, u[0])
+        over = np.abs(hold) > self._drives.current_limit
+        if over.any():
+            j = int(np.argmax(over))
+            raise LimitError(
+                f"commands: sample 0 needs a holding current of {abs(hold[j]):.4g} A on joint {j}, "
+                f"above its limit {self._drives.current_limit[j]:.4g} A (payload {self.parameters.payload_mass:g} kg)"
+            )
+        noise = self._rng.standard_normal(u.shape) * self.parameters.noise
+        measured, true = simulate(self._chain, self._drives, self._servo, u, noise, q0, theta0, hold)
+        return Run(dt=self.dt, command=u, measured=measured, true=true)
+
+
+def numeric_model(p: ManutecR3Parameters) -> tuple[Chain, Drives, Servo]:
+    """The kernels' arrays for parameters ``p``: links with payload and armature, drives, servo."""
+    ne = p.n_elastic
+    # the payload is rigidly attached to body 6: merge the two into one body
+    masses = np.array(p.link_masses)
+    coms = np.array(p.link_coms)
+    inertias = np.array(p.link_inertias)
+    parts = ((masses[-1], coms[-1], inertias[-1]), (p.payload_mass, np.asarray(p.payload_com), np.asarray(p.payload_inertia)))
+    total = sum(m for m, _, _ in parts)
+    com = sum(m * c for m, c, _ in parts) / total
+    inertias[-1] = sum(I + m * (np.dot(c - com, c - com) * np.eye(3) - np.outer(c - com, c - com)) for m, c, I in parts)
+    masses[-1], coms[-1] = total, com
+    armature = p.motor_inertia * p.gear_ratio**2
+    armature[:ne] = 0.0  # the elastic axes' motors are bodies of their own
+    chain = Chain(
+        offsets=np.array(p.joint_offsets),
+        axes=np.array(p.joint_axes),
+        masses=masses,
+        coms=coms,
+        inertias=inertias,
+        armature=armature,
+        gravity=np.array([0.0, 0.0, -p.gravity]),
+    )
+    h = p.dt / p.servo_substeps
+    drives = Drives(
+        ratio=np.array(p.gear_ratio),
+        motor_inertia=np.array(p.motor_inertia),
+        torque_constant=np.array(p.torque_constant),
+        stiffness=np.array(p.gear_stiffness),
+        damping=np.array(p.gear_damping),
+        rv0=np.array(p.friction_rv0),
+        rv1=np.array(p.friction_rv1),
+        peak=np.array(p.stiction_peak),
+        current_limit=np.array(p.current_limit),
+        current_step=np.stack([_current_loop_step(w, D, h) for w, D in zip(p.current_loop_w, p.current_loop_damping)]),
+    )
+    servo = Servo(
+        kp=np.array(p.kp),
+        ks=np.array(p.ks),
+        integral_time=np.array(p.integral_time),
+        dead_time=np.array(p.dead_time, dtype=np.int64),
+        count=2 * np.pi / np.asarray(p.encoder_counts, dtype=np.float64),
+        substeps=p.servo_substeps,
+        h=h,
+    )
+    return chain, drives, servo
+
+
+def _current_loop_step(w: float, D: float, h: float) -> np.ndarray:
+    """(3, 3) exact one-period update of the current loop ``w²/(s² + 2 D w s + w²)`` under a held input.
+
+    State (current, current rate), input the current reference. Rows: next current, next rate,
+    mean current over the period; columns: coefficients of current, rate, reference. From the
+    matrix exponential of the loop augmented with the held input and the current's integral.
+    """
+    A = np.array(
+        [
+            [0.0, 1.0, 0.0, 0.0],
+            [-(w**2), -2.0 * D * w, w**2, 0.0],
+            [0.0, 0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0, 0.0],
+        ]
+    )
+    E = expm(A * h)
+    return np.array([E[0, :3], E[1, :3], E[3, :3] / h])

@@ -1,0 +1,73 @@
+"""Pieces of the servo kernel against hand-computed references, and the compiled kernel against its Python source."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from scipy.integrate import quad
+
+from pathlearn.sim import ManutecR3
+from pathlearn.sim._kernel import _friction_impulse, bias_forces, equilibrium, simulate
+from pathlearn.sim.manutec_r3 import _current_loop_step
+
+
+@pytest.mark.parametrize(("w", "D"), [(4590.0, 0.6), (7400.0, 0.27)])
+def test_current_loop_update_is_the_exact_step_response(w, D):
+    h = 1e-3
+    S = _current_loop_step(w, D, h)
+    wd = w * np.sqrt(1 - D**2)
+
+    def step(t):  # unit step response of w²/(s² + 2 D w s + w²)
+        return 1 - np.exp(-D * w * t) * (np.cos(wd * t) + D / np.sqrt(1 - D**2) * np.sin(wd * t))
+
+    state = np.zeros(2)
+    for n in range(3):
+        mean = S[2] @ [*state, 1.0]
+        state = S[:2] @ [*state, 1.0]
+        assert state[0] == pytest.approx(step((n + 1) * h), abs=1e-12)
+        assert mean == pytest.approx(quad(step, n * h, (n + 1) * h, epsabs=1e-14)[0] / h, abs=1e-10)
+    # the update is exact for any period: w h = 7.4 here, where explicit Euler would diverge
+    assert np.abs(np.linalg.eigvals(S[:2, :2])).max() < 1
+
+
+def test_friction_sticks_when_it_can_stop_the_axis_within_the_period():
+    h, rv0, peak, inv = 1e-3, 2.0, 1.5, 10.0  # friction stops up to inv * h * peak * rv0 = 0.03 rad/s
+    assert _friction_impulse(0.02, inv, h, rv0, peak) == pytest.approx(-0.002)  # stuck: speed -> 0
+    assert _friction_impulse(-0.03, inv, h, rv0, peak) == pytest.approx(0.003)
+    assert _friction_impulse(0.05, inv, h, rv0, peak) == pytest.approx(-h * rv0)  # sliding, Coulomb level
+    assert _friction_impulse(-0.05, inv, h, rv0, peak) == pytest.approx(h * rv0)
+
+
+def test_compiled_kernel_equals_its_python_source():
+    robot = ManutecR3(noise=2e-5, seed=1)
+    n = 4
+    t = np.arange(n) * robot.dt
+    u = robot.home + 0.01 * np.outer(t**2, [1, -1, 1, -1, 1, -1])
+    noise = np.random.default_rng(0).standard_normal(u.shape) * 2e-5
+    model = (robot._chain, robot._drives, robot._servo)
+    start = equilibrium(*model, u[0])
+    np.testing.assert_allclose(start[0], equilibrium.py_func(*model, u[0])[0], rtol=0, atol=1e-15)
+    compiled = simulate(*model, u, noise, *start)
+    python = simulate.py_func(*model, u, noise, *start)
+    for a, b in zip(compiled, python):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    q=arrays(np.float64, 6, elements=st.floats(-1.2, 1.2)),
+    payload=st.floats(0.0, 30.0),
+)
+def test_equilibrium_balances_gravity_with_springs_and_holding_currents(q, payload):
+    robot = ManutecR3(payload=payload)
+    chain, drives, servo = robot._chain, robot._drives, robot._servo
+    q0, theta0, hold = equilibrium(chain, drives, servo, q)
+    g = bias_forces(chain, q0, np.zeros(6))
+    i, ne = drives.ratio, drives.stiffness.size
+    spring = drives.stiffness * (theta0 - i[:ne] * q0[:ne])  # motor-side gear torque
+    np.testing.assert_allclose(i[:ne] * spring, g[:ne], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(i * drives.torque_constant * hold, g, rtol=1e-12, atol=1e-12)
+    # the motor encoders read the command, quantized
+    np.testing.assert_allclose(theta0, np.round(i[:ne] * q[:ne] / servo.count[:ne]) * servo.count[:ne], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(q0[ne:], np.round(i[ne:] * q[ne:] / servo.count[ne:]) * servo.count[ne:] / i[ne:], rtol=0, atol=1e-15)
