@@ -100,3 +100,17 @@ def readonly(arr: np.ndarray) -> np.ndarray:
     out = np.array(arr, dtype=np.float64, copy=True)
     out.setflags(write=False)
     return out
+
+
+def as_stride(name: str, period, dt: float, *, rtol: float = 1e-9) -> int:
+    """Return ``period / dt`` for a ``period`` (s) that is a positive integer multiple of ``dt`` (s).
+
+    ``None`` means ``period = dt`` (stride 1).
+    """
+    if period is None:
+        return 1
+    period = as_positive(name, period)
+    stride = round(period / dt)
+    if stride < 1 or abs(stride * dt - period) > rtol * period:
+        raise ValueError(f"{name}: expected a positive integer multiple of dt = {dt} s, got {period} s")
+    return int(stride)

@@ -1,0 +1,146 @@
+"""Identification of the coarse per-joint model of eq. (1) (sect. 2.1 of the paper)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validation import as_count, as_signal, as_stride, check_dt
+from ..errors import ExcitationError, ShapeError
+from .kalman import LS_FLOOR, estimate
+from .model import JointModels, Selection
+
+__all__ = ["identify", "MAX_CONDITION"]
+
+#: Largest condition number of the (unit-column) matrix of command lags that counts as excited.
+#: The default training motion (a 0.05 rad sweep with 0.5 mrad excitation) gives about 2e4 over
+#: 20 lags; the same sweep without excitation gives more than 1e12.
+MAX_CONDITION = 1e6
+#: Prior standard deviation of every tap (rad/rad): weak, the data decide.
+_TAP_PRIOR_STD = 10.0
+#: Random-walk memories, in multiples of the number of equations: the bias drifts by about its
+#: standard error over the record, the taps by a hundredth of theirs.
+_BIAS_MEMORY, _TAP_MEMORY = 1.0, 100.0
+
+
+def _candidates(name: str, given, maximum: int, minimum: int) -> tuple[int, ...]:
+    if given is not None:
+        return (as_count(name, given, minimum=minimum),)
+    return tuple(range(minimum, as_count(f"max_{name}", maximum, minimum=minimum) + 1))
+
+
+def _lag_matrix(u: np.ndarray, n_lags: int) -> np.ndarray:
+    """(n - n_lags, n_lags): column l holds ``u(m - 1 - l)`` for targets ``m = n_lags .. n - 1``."""
+    n = u.size
+    return np.stack([u[n_lags - 1 - lag : n - 1 - lag] for lag in range(n_lags)], axis=1)
+
+
+def _fit_joint(u: np.ndarray, y: np.ndarray, n_t_cands, n_g_cands, joint: int):
+    """Select the order by BIC, then estimate with the Kalman filter. Returns (n_t, g, g0, sigma, Selection)."""
+    u_mean, y_mean = u.mean(), y.mean()
+    uc, yc = u - u_mean, y - y_mean
+    if np.ptp(u) == 0:
+        raise ExcitationError(f"u: joint {joint} is commanded a constant {u_mean:.6g} rad: excitation is missing")
+    if np.ptp(y) == 0:
+        raise ExcitationError(f"y: joint {joint} never moved (constant measurement {y_mean:.6g} rad): excitation is missing")
+    n_lags = max(n_t_cands) + max(n_g_cands)
+    lags = _lag_matrix(uc, n_lags)
+    target = yc[n_lags:]
+    n_eq = target.size
+
+    window = lags[:, : max(n_g_cands)]
+    sv = np.linalg.svd(window / np.linalg.norm(window, axis=0), compute_uv=False)
+    condition = float(sv[0] / sv[-1]) if sv[-1] > 0 else np.inf
+    if condition > MAX_CONDITION:
+        raise ExcitationError(
+            f"u: joint {joint}: excitation is missing: the {window.shape[1]} command lags of the model are nearly "
+            f"collinear (condition number {condition:.3g} > {MAX_CONDITION:.0g}); superpose stochastic excitation "
+            f"on the motion (see pathlearn.training_motion) or search smaller n_g"
+        )
+
+    regressors = np.concatenate([np.ones((n_eq, 1)), lags], axis=1)
+    q, r = np.linalg.qr(regressors)
+    proj = q.T @ target
+    rss_outside = float(np.sum((target - q @ proj) ** 2))
+    rss_floor = n_eq * (LS_FLOOR * np.sqrt(np.mean(target**2))) ** 2
+    criterion = np.empty((len(n_t_cands), len(n_g_cands)))
+    for a, n_t in enumerate(n_t_cands):
+        for b, n_g in enumerate(n_g_cands):
+            cols = np.r_[0, 1 + n_t : 1 + n_t + n_g]
+            sub = r[:, cols]
+            theta = np.linalg.lstsq(sub, proj, rcond=None)[0]
+            rss = rss_outside + float(np.sum((proj - sub @ theta) ** 2))
+            criterion[a, b] = n_eq * np.log(max(rss, rss_floor) / n_eq) + (n_g + 1) * np.log(n_eq)
+    selection = Selection(n_t_cands, n_g_cands, criterion, n_eq, condition)
+    n_t, n_g = selection.chosen
+
+    cols = np.r_[0, 1 + n_t : 1 + n_t + n_g]
+    prior_var = np.r_[100.0 * np.mean(target**2), np.full(n_g, _TAP_PRIOR_STD**2)]
+    memory = n_eq * np.r_[_BIAS_MEMORY, np.full(n_g, _TAP_MEMORY)]
+    theta, sigma = estimate(regressors[:, cols], target, prior_var=prior_var, memory=memory)
+    g = theta[1:]
+    g0 = theta[0] + y_mean - g.sum() * u_mean
+    return n_t, g, g0, sigma, selection
+
+
+def identify(u, y, *, dt, period=None, n_g=None, n_t=None, max_n_t=10, max_n_g=20) -> JointModels:
+    """Identify per joint the dead time, impulse response and bias of eq. (1).
+
+    ``y(k + n_t + 1) = g0 + sum_{i=1}^{n_g} g_i u(k - i + 1)`` is estimated with the recursive
+    Kalman filter of :mod:`pathlearn.identification.kalman` (parameters as slow random walks, the
+    bias ``g0`` faster; the measurement noise is the residual level of a least-squares pass).
+    Orders not given are chosen per joint by the Bayesian information criterion over all
+    ``0 <= n_t <= max_n_t`` and ``1 <= n_g <= max_n_g``, every candidate fitted to the same
+    targets; ``model.selection[j]`` records the search.
+
+    Parameters
+    ----------
+    u : (n_samples, n_joints) rad
+        Commands sent, one row every ``dt`` (e.g. :func:`training_motion` executed).
+    y : (n_samples, n_joints) rad
+        Measured joint positions at the same instants.
+    dt : float, s
+        Sample period of ``u`` and ``y`` (the robot's command period).
+    period : float, s, optional
+        The model's period, a multiple of ``dt`` (default ``dt``); ``u`` and ``y`` are both
+        decimated to it (the paper identifies at 16 ms from 8 ms commands).
+    n_g, n_t : int, optional
+        Fix the number of taps (>= 1) or the dead time (>= 0, samples of ``period``) of every joint.
+    max_n_t, max_n_g : int
+        Upper ends of the searches when ``n_t`` / ``n_g`` are not given.
+
+    Returns
+    -------
+    JointModels
+        With ``noise_std`` the residual standard deviation of each joint's fit, rad.
+
+    Raises
+    ------
+    ShapeError
+        Wrong shapes, ``u`` and ``y`` of different lengths or joint counts, or fewer samples than
+        ``n_t + n_g + 2 (n_g + 1)`` at ``period`` for the largest candidate order.
+    NonFiniteError
+        NaN or inf in ``u`` or ``y``.
+    ExcitationError
+        A joint with constant commands or measurements, or commands whose lags are nearly
+        collinear (a smooth motion without stochastic excitation).
+    ValueError
+        ``dt`` not positive, ``period`` not a multiple of it, orders out of range.
+    """
+    u = as_signal("u", u)
+    y = as_signal("y", y, n_joints=u.shape[1])
+    if y.shape[0] != u.shape[0]:
+        raise ShapeError(f"y: expected {u.shape[0]} samples like u, got {y.shape[0]}")
+    dt = check_dt("dt", dt)
+    stride = as_stride("period", period, dt)
+    n_t_cands = _candidates("n_t", n_t, max_n_t, 0)
+    n_g_cands = _candidates("n_g", n_g, max_n_g, 1)
+    ud, yd = u[::stride], y[::stride]
+    minimum = max(n_t_cands) + max(n_g_cands) + 2 * (max(n_g_cands) + 1)
+    if ud.shape[0] < minimum:
+        raise ShapeError(
+            f"u: too few samples for the model order: n_t up to {max(n_t_cands)} and n_g up to {max(n_g_cands)} need at "
+            f"least {minimum} samples at the model period {stride * dt:g} s ({(minimum - 1) * stride + 1} at dt), got {ud.shape[0]}"
+        )
+    fits = [_fit_joint(ud[:, j], yd[:, j], n_t_cands, n_g_cands, j) for j in range(u.shape[1])]
+    n_ts, gs, g0s, sigmas, selections = zip(*fits)
+    return JointModels(dt=stride * dt, command_dt=dt, n_t=n_ts, g=gs, g0=np.array(g0s), noise_std=np.array(sigmas), selection=selections)

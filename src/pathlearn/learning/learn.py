@@ -1,0 +1,180 @@
+"""Level 2 of the paper (sect. 2.2): learn the commands that make the robot follow one path."""
+
+from __future__ import annotations
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from .._validation import as_count, as_positive, as_signal, as_stride, as_vector
+from ..errors import ShapeError
+from ..identification import JointModels
+from ..interfaces import PositionControlledRobot
+from ..metrics import path_errors
+from .inverse_kalman import choose_prior
+from .limits import Corrector
+from .result import Iteration, LearnResult, Update
+
+__all__ = ["learn_path"]
+
+#: Relative drop of the criterion that counts as progress for ``patience``.
+_PROGRESS = 0.01
+#: Line-search factors below this stop learning (the model no longer points downhill).
+_MIN_STEP = 2.0**-8
+
+
+def _corrections(error: np.ndarray, model: JointModels, stride: int, starts: list) -> list:
+    """Maximum-evidence correction of every joint from errors (N, n_joints) at the command period,
+    each search started from the previous choice of that joint."""
+    return [choose_prior(error[::stride, j], model.g[j], model.n_t[j], start=starts[j]) for j in range(model.n_joints)]
+
+
+def _to_command_grid(du: np.ndarray, n_samples: int, stride: int) -> np.ndarray:
+    """Corrections at the model period (knots every ``stride`` commands) interpolated linearly to
+    all commands; beyond the last knot (seen by no measurement) the last correction is held."""
+    return np.interp(np.arange(n_samples), np.arange(du.size) * stride, du)
+
+
+def learn_path(
+    robot,
+    q_des,
+    model: JointModels,
+    iterations: int = 20,
+    *,
+    kinematics=None,
+    max_deviation=0.2,
+    patience: int | None = 5,
+    q_cutoff: float | None = None,
+    progress: bool = True,
+) -> LearnResult:
+    """Learn the commands that make ``robot`` follow ``q_des`` (eqs. 2-3), iteratively.
+
+    The desired path is executed as the first commands. Then, repeatedly, the errors
+    ``e = q_des - measured`` of the best run so far give a command change ``Δu`` per joint (the
+    inverse Kalman filter of :mod:`.inverse_kalman`), ``best + step · Δu`` is executed, and the
+    run becomes the new best if its criterion ``sum_j mean(e_j²) / noise_std_j²`` is lower.
+    Robustness against model error:
+
+    - the prior of ``Δu`` (size and a curvature prior that acts as a zero-phase low-pass) and the
+      noise level are chosen each time by maximum evidence, so errors that look like noise are
+      not inverted and high frequencies are only corrected when the data support it;
+    - a per-joint step: doubled (up to 1) when a joint's error fell, halved when it rose, and
+      every trial starts from the best commands, so a wrong direction is a line search rather
+      than a divergence; the result is never worse than the best run;
+    - optionally an explicit zero-phase Butterworth Q-filter (``q_cutoff``) on the total
+      correction.
+
+    Every trial is checked with ``robot.limits.check`` before it is sent: corrections beyond
+    ``max_deviation`` and positions beyond the limits are clamped, and where the speed or
+    acceleration limits would be exceeded the step is halved locally (tapering back to the full
+    step within a few samples) until they hold, a joint without any room keeping its best
+    commands; each such action is reported in ``Iteration.limited``. Commands that no measurement
+    in the run can see (the last ``n_t + 1`` model samples) hold the last estimated correction. A
+    model identified at a multiple of ``robot.dt`` learns on its own grid; its corrections are
+    interpolated linearly to the command period.
+
+    Parameters
+    ----------
+    robot : PositionControlledRobot
+    q_des : (n_samples, n_joints) rad
+        Desired joint positions at ``robot.dt``, inside the limits (e.g. from
+        :func:`pathlearn.paths.to_joints`); the run starts at rest at ``q_des[0]``.
+    model : JointModels
+        Identified at ``robot.dt`` or a multiple of it.
+    iterations : int
+        Largest number of executions after the first.
+    kinematics : Kinematics, optional
+        For Cartesian errors in the history; default ``robot.kinematics`` if present.
+    max_deviation : float or (n_joints,) rad
+        Largest allowed ``|commands - q_des|``.
+    patience : int or None
+        Stop when the criterion has not dropped by 1 % over this many iterations, or when the
+        step has shrunk below 2⁻⁸ on every joint; None: always run ``iterations``.
+    q_cutoff : float, Hz, optional
+        Cut-off of the optional Q-filter.
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    LearnResult
+
+    Raises
+    ------
+    LimitError
+        ``q_des`` itself outside the robot's limits.
+    ShapeError, NonFiniteError, ValueError, TypeError
+        Bad arguments, each naming the argument.
+    """
+    if not isinstance(robot, PositionControlledRobot):
+        raise TypeError(f"robot: expected a PositionControlledRobot (n_joints, dt, limits, resolution, execute), got {type(robot).__name__}")
+    if not isinstance(model, JointModels):
+        raise TypeError(f"model: expected JointModels (see pathlearn.identify), got {type(model).__name__}")
+    n = robot.n_joints
+    if model.n_joints != n:
+        raise ShapeError(f"model: expected a model of {n} joints like the robot, got {model.n_joints}")
+    stride = as_stride("model.dt", model.dt, robot.dt)
+    minimum = (max(model.n_t) + 1) * stride + 1
+    q_des = robot.limits.check(as_signal("q_des", q_des, n_joints=n, min_samples=minimum), robot.dt, name="q_des")
+    iterations = as_count("iterations", iterations)
+    max_dev = as_vector("max_deviation", max_deviation, size=n)
+    if np.any(max_dev <= 0):
+        raise ValueError(f"max_deviation: expected positive values, got {max_dev}")
+    patience = None if patience is None else as_count("patience", patience, minimum=1)
+    q_cutoff = None if q_cutoff is None else as_positive("q_cutoff", q_cutoff)
+    if q_cutoff is not None and q_cutoff >= 0.5 / robot.dt:
+        raise ValueError(f"q_cutoff: expected a frequency below the Nyquist frequency {0.5 / robot.dt:g} Hz, got {q_cutoff} Hz")
+    kinematics = kinematics if kinematics is not None else getattr(robot, "kinematics", None)
+    resolution = as_vector("robot.resolution", robot.resolution, size=n)
+    noise = np.maximum.reduce([model.noise_std, resolution / np.sqrt(12.0), np.full(n, 1e-12)])
+    trials = Corrector(q_des, robot.limits, robot.dt, max_dev, q_cutoff)
+
+    runs, history = [], []
+
+    def record(run, best_crit, limited, update):
+        err = q_des - run.measured
+        crit = float(np.sum(np.mean(err**2, axis=0) / noise**2))
+        cart = path_errors(kinematics, q_des, run.measured) if kinematics is not None else None
+        accepted = crit < best_crit
+        runs.append(run)
+        history.append(Iteration(len(history), accepted, crit, np.mean(np.abs(err), axis=0), np.max(np.abs(err), axis=0), limited, update, cart))
+        return err, crit, accepted
+
+    best_err, best_crit, _ = record(robot.execute(q_des), np.inf, (), None)
+    best, reference, since_progress = 0, best_crit, 0
+    step = np.ones(n)
+    choices = [None] * n
+    du = None  # correction from the best run, recomputed when the best changes
+    stop_reason = f"{iterations} iterations done"
+    with tqdm(total=iterations, desc="learn_path", unit="run", disable=not progress) as bar:
+        for _ in range(iterations):
+            if du is None:
+                choices = _corrections(best_err, model, stride, choices)
+                du = np.stack([_to_command_grid(c.du, q_des.shape[0], stride) for c in choices], axis=1)
+            trial, notes = trials.make(runs[best].command, du, step)
+            if trial is None:
+                stop_reason = notes[-1]
+                break
+            update = Update(
+                noise_std=[c.noise_std for c in choices],
+                prior_std=[c.prior_std for c in choices],
+                smoothness=[c.smoothness for c in choices],
+                step=step,
+            )
+            err, crit, accepted = record(robot.execute(trial), best_crit, notes, update)
+            fell = np.mean(err**2, axis=0) < np.mean(best_err**2, axis=0)
+            step = np.where(fell, np.minimum(2.0 * step, 1.0), 0.5 * step)
+            if accepted:
+                best, best_err, best_crit, du = len(runs) - 1, err, crit, None
+            if best_crit < (1.0 - _PROGRESS) * reference:
+                reference, since_progress = best_crit, 0
+            else:
+                since_progress += 1
+            bar.update(1)
+            bar.set_postfix(best=f"{np.max(history[best].joint_mean) * 1e3:.3g} mrad", refresh=False)
+            if patience is not None and since_progress >= patience:
+                stop_reason = f"the error stopped falling ({patience} iterations without a 1 % drop)"
+                break
+            if patience is not None and np.all(step < _MIN_STEP):
+                stop_reason = f"the step fell below {_MIN_STEP:g} on every joint"
+                break
+    return LearnResult(runs=tuple(runs), history=tuple(history), best_iteration=best, stop_reason=stop_reason)

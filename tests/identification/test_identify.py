@@ -1,0 +1,188 @@
+import json
+
+import numpy as np
+import pytest
+
+import pathlearn as pl
+from pathlearn.identification import JointModels, Selection
+from pathlearn.sim import LinearPlant
+
+G = [np.array([0.1, 0.3, 0.35, 0.2, 0.05]), np.array([0.5, 0.3, 0.2]), np.array([0.05, 0.15, 0.25, 0.22, 0.15, 0.1, 0.05, 0.03])]
+N_T = (3, 1, 0)
+#: Stated accuracy: 20 µrad measurement noise plus 10 µrad quantization, 0.5 mrad excitation,
+#: 200 samples: dead times exact, every tap within 0.015 (20 seeds measured: worst 0.009).
+NOISE, RESOLUTION, TAP_TOL = 2e-5, 1e-5, 0.015
+
+
+@pytest.fixture(scope="module")
+def fir_run():
+    plant = LinearPlant(G, n_t=N_T, noise_std=NOISE, resolution=RESOLUTION, seed=7)
+    return plant.execute(pl.training_motion(plant, seed=7))
+
+
+@pytest.fixture(scope="module")
+def fir_model(fir_run):
+    return pl.identify(fir_run.command, fir_run.measured, dt=fir_run.dt)
+
+
+def test_dead_times_exact_and_taps_within_tolerance(fir_model):
+    assert fir_model.n_t == N_T
+    for j, g in enumerate(G):
+        est = fir_model.g[j]
+        assert est.size >= g.size
+        np.testing.assert_allclose(est[: g.size], g, atol=TAP_TOL)
+        np.testing.assert_allclose(est[g.size :], 0.0, atol=TAP_TOL)
+    np.testing.assert_allclose(fir_model.noise_std, np.sqrt(NOISE**2 + RESOLUTION**2 / 12), rtol=0.2)
+    np.testing.assert_allclose(fir_model.g0, 0.0, atol=1e-3)
+    assert fir_model.dt == fir_model.command_dt == 0.008 and fir_model.stride == 1
+
+
+def test_selection_is_recorded(fir_model):
+    for sel, n_t, n_g in zip(fir_model.selection, fir_model.n_t, fir_model.n_g):
+        assert isinstance(sel, Selection)
+        assert sel.chosen == (n_t, n_g)
+        assert sel.n_t_candidates == tuple(range(11)) and sel.n_g_candidates == tuple(range(1, 21))
+        assert sel.criterion.shape == (11, 20) and not sel.criterion.flags.writeable
+        assert sel.describe().startswith(f"n_t = {n_t} (BIC over 0..10), n_g = {n_g} (BIC over 1..20)")
+        assert 1 < sel.condition < 1e4
+
+
+def test_recursive_estimate_agrees_with_batch_least_squares(fir_run, fir_model):
+    u, y = fir_run.command, fir_run.measured
+    for j in range(3):
+        n_t, n_g = fir_model.n_t[j], fir_model.n_g[j]
+        rows = np.arange(n_t + n_g, u.shape[0])
+        phi = np.column_stack([np.ones(rows.size)] + [u[rows - n_t - i, j] for i in range(1, n_g + 1)])
+        batch = np.linalg.lstsq(phi, y[rows, j], rcond=None)[0]
+        # the Kalman filter lets g0 and the taps drift slowly (the paper's g0(k)); that moves the taps
+        # by well under their standard error (about 3e-3 here)
+        np.testing.assert_allclose(fir_model.g[j], batch[1:], atol=1.5e-3)
+
+
+def test_given_orders_are_used(fir_run):
+    model = pl.identify(fir_run.command, fir_run.measured, dt=fir_run.dt, n_t=1, n_g=4)
+    assert model.n_t == (1, 1, 1) and model.n_g == (4, 4, 4)
+    assert model.selection[0].describe() == "n_t = 1 (given), n_g = 4 (given)"
+
+
+def test_identification_at_a_multiple_period():
+    plant = LinearPlant(G[:2], n_t=[3, 1], noise_std=NOISE, resolution=RESOLUTION, seed=3)
+    run = plant.execute(pl.training_motion(plant, period=0.016, seed=3))
+    model = pl.identify(run.command, run.measured, dt=run.dt, period=0.016)
+    assert model.dt == 0.016 and model.command_dt == 0.008 and model.stride == 2
+    # commands are linear between the 16 ms knots, so a dead time of 3 (1) command periods is first
+    # seen at 16 ms sample 2 (1): n_t = 1 (0) at the model period
+    assert model.n_t == (1, 0)
+    np.testing.assert_allclose([g.sum() for g in model.g], 1.0, atol=0.02)
+
+
+def test_prediction_reproduces_the_measurements(fir_run, fir_model):
+    y_hat = fir_model.predict(fir_run.command)
+    assert np.std(y_hat - fir_run.measured) < 1.3 * np.sqrt(NOISE**2 + RESOLUTION**2 / 12)
+
+
+def test_predict_matches_eq1_by_hand():
+    model = JointModels(dt=0.01, command_dt=0.01, n_t=(1,), g=(np.array([0.5, 0.25]),), g0=[0.1], noise_std=[0.0])
+    u = np.array([[1.0], [2.0], [4.0], [8.0], [16.0]])
+    # y(k) = 0.1 + 0.5 u(k - 2) + 0.25 u(k - 3), u before the start = u(0)
+    expected = 0.1 + 0.5 * u[[0, 0, 0, 1, 2], 0] + 0.25 * u[[0, 0, 0, 0, 1], 0]
+    np.testing.assert_allclose(model.predict(u)[:, 0], expected)
+
+
+def test_truncated_impulse_response_is_flagged():
+    plant = LinearPlant.second_order([20.0], [1.0], n_t=2, noise_std=NOISE, resolution=RESOLUTION, seed=1)
+    run = plant.execute(pl.training_motion(plant, seed=1))
+    model = pl.identify(run.command, run.measured, dt=run.dt, max_n_g=12)
+    assert model.selection[0].at_bound and "top of the n_g range" in model.selection[0].describe()
+
+
+def test_save_load_round_trip_is_exact(tmp_path, fir_model):
+    path = fir_model.save(tmp_path / "model")
+    assert path.suffix == ".npz"
+    loaded = JointModels.load(path)
+    for name in ("dt", "command_dt", "n_t", "joint_names", "n_g"):
+        assert getattr(loaded, name) == getattr(fir_model, name)
+    for a, b in zip(loaded.g, fir_model.g):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(loaded.g0, fir_model.g0)
+    np.testing.assert_array_equal(loaded.noise_std, fir_model.noise_std)
+    for a, b in zip(loaded.selection, fir_model.selection):
+        assert (a.n_t_candidates, a.n_g_candidates, a.n_samples, a.condition) == (b.n_t_candidates, b.n_g_candidates, b.n_samples, b.condition)
+        np.testing.assert_array_equal(a.criterion, b.criterion)
+    with np.load(path, allow_pickle=False) as data:
+        meta = json.loads(str(data["metadata"]))
+    assert meta["format_version"] == 1 and meta["units"]["g0"] == "rad" and meta["units"]["dt"] == "s"
+
+
+def test_hand_written_model_round_trip(tmp_path):
+    model = JointModels(dt=0.016, command_dt=0.008, n_t=(2, 0), g=(np.array([0.4, 0.6]), np.array([1.0])), g0=[1e-3, 0.0], noise_std=[1e-5, 2e-5], joint_names=("a1", "a2"))
+    loaded = JointModels.load(model.save(tmp_path / "hand.npz"))
+    assert loaded.selection == () and loaded.joint_names == ("a1", "a2") and loaded.stride == 2
+    np.testing.assert_array_equal(loaded.g[0], model.g[0])
+
+
+def test_model_arrays_are_read_only(fir_model):
+    for arr in (*fir_model.g, fir_model.g0, fir_model.noise_std):
+        with pytest.raises(ValueError):
+            arr[0] = 1.0
+    with pytest.raises(AttributeError):
+        fir_model.dt = 1.0
+
+
+def test_load_refuses_other_files(tmp_path):
+    path = tmp_path / "other.npz"
+    np.savez(path, metadata=np.array(json.dumps({"format": "something", "format_version": 1})))
+    with pytest.raises(ValueError, match="not a pathlearn.JointModels file"):
+        JointModels.load(path)
+
+
+def _smooth(n=200, n_joints=2):
+    t = np.arange(n) * 0.008
+    return 0.05 * np.sin(2 * np.pi * t / 1.6)[:, None] * np.ones(n_joints)
+
+
+@pytest.mark.parametrize(
+    "u, y, kwargs, error, match",
+    [
+        (np.full((200, 2), np.nan), np.zeros((200, 2)), {}, pl.NonFiniteError, "u: sample 0, joint 0"),
+        (np.zeros((200, 2)), np.zeros((199, 2)), {}, pl.ShapeError, "y: expected 200 samples like u"),
+        (np.zeros((200, 2)), np.zeros((200, 3)), {}, pl.ShapeError, "y: expected 2 joints"),
+        (np.zeros(200), np.zeros(200), {}, pl.ShapeError, "u: expected a 2-D array"),
+        (_smooth(60), _smooth(60), {}, pl.ShapeError, "too few samples for the model order.*at least 72"),
+        (_smooth(), _smooth(), {}, pl.ExcitationError, "excitation is missing"),
+        (np.full((200, 2), 0.3), np.full((200, 2), 0.3), {}, pl.ExcitationError, "constant 0.3 rad: excitation is missing"),
+        (_smooth(), _smooth(), {"period": 0.012}, ValueError, "period: expected a positive integer multiple of dt"),
+        (_smooth(), _smooth(), {"dt": -0.008}, ValueError, "dt: expected a finite number > 0"),
+        (_smooth(), _smooth(), {"n_g": 0}, ValueError, "n_g: expected an integer >= 1"),
+        (_smooth(), _smooth(), {"n_t": 1.5}, ValueError, "n_t: expected an integer >= 0"),
+    ],
+)
+def test_bad_input(u, y, kwargs, error, match):
+    u0, y0 = u.copy(), y.copy()
+    with pytest.raises(error, match=match):
+        pl.identify(u, y, **{"dt": 0.008, **kwargs})
+    np.testing.assert_array_equal(u, u0)
+    np.testing.assert_array_equal(y, y0)
+
+
+def test_measurements_that_never_move_are_refused():
+    plant = LinearPlant([[1.0], [1.0]], n_t=0, seed=0)
+    u = pl.training_motion(plant, seed=0)
+    with pytest.raises(pl.ExcitationError, match="y: joint 1 never moved"):
+        pl.identify(u, np.column_stack([u[:, 0], np.full(u.shape[0], 0.2)]), dt=0.008)
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, match",
+    [
+        ({"n_t": (1, 2), "g": (np.ones(2),)}, pl.ShapeError, "g: expected 2 impulse responses"),
+        ({"dt": 0.012}, ValueError, "dt: expected a positive integer multiple"),
+        ({"noise_std": [-1.0]}, ValueError, "noise_std: expected values >= 0"),
+        ({"g": (np.array([]),)}, pl.ShapeError, "g\\[0\\]: expected at least one tap"),
+        ({"joint_names": ("a", "b")}, pl.ShapeError, "joint_names: expected 1 names"),
+    ],
+)
+def test_bad_model(kwargs, error, match):
+    args = {"dt": 0.008, "command_dt": 0.008, "n_t": (1,), "g": (np.ones(2),), "g0": [0.0], "noise_std": [0.0], **kwargs}
+    with pytest.raises(error, match=match):
+        JointModels(**args)
