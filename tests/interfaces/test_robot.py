@@ -75,3 +75,11 @@ def test_run_holds_read_only_copies():
         pl.Run(dt=0.008, command=u, measured=u[:2])
     with pytest.raises(ShapeError, match="true: expected shape"):
         pl.Run(dt=0.008, command=u, measured=u, true=u[:1])
+
+
+def test_violations_marks_the_samples_check_complains_about(limits):
+    u = np.zeros((30, 2))
+    u[10:, 1] = 0.004 * np.arange(1, 21)  # acceleration 40 rad/s² over samples 8-10 of joint 1
+    bad = limits.violations(u, 0.01)
+    np.testing.assert_array_equal(np.argwhere(bad), [[8, 1], [9, 1], [10, 1]])
+    assert not limits.violations(np.zeros((30, 2)), 0.01).any()

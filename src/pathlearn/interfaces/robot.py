@@ -73,18 +73,32 @@ class JointLimits:
             if bad.any():
                 k, j = np.argwhere(bad)[0]
                 raise LimitError(f"{name}: sample {k}, joint {j} is {u[k, j]:.6g} rad, {word} {bound[j]:.6g} rad")
-        for order, limit, unit, word in ((1, self.speed, "rad/s", "speed"), (2, self.acceleration, "rad/s²", "acceleration")):
-            if u.shape[0] <= order:
-                break
-            rate = np.diff(u, n=order, axis=0) / dt**order
-            bad = np.abs(rate) > limit * (1 + 1e-9)
-            if bad.any():
-                k, j = np.argwhere(bad)[0]
+        for order, rate, over in self._rate_excess(u, dt):
+            if over.any():
+                k, j = np.argwhere(over)[0]
+                limit, unit, word = (self.speed, "rad/s", "speed") if order == 1 else (self.acceleration, "rad/s²", "acceleration")
                 raise LimitError(
                     f"{name}: the {word} from sample {k} to {k + order} on joint {j} is "
                     f"{abs(rate[k, j]):.6g} {unit}, above the limit {limit[j]:.6g} {unit}"
                 )
         return u
+
+    def violations(self, commands: np.ndarray, dt: float) -> np.ndarray:
+        """(n_samples, n_joints) bool: the samples involved in a speed or acceleration above the
+        limits, by the same arithmetic as :meth:`check` (``commands`` already validated)."""
+        u = np.asarray(commands, dtype=np.float64)
+        bad = np.zeros(u.shape, dtype=bool)
+        for order, _, over in self._rate_excess(u, dt):
+            for shift in range(order + 1):
+                bad[shift : shift + over.shape[0]] |= over
+        return bad
+
+    def _rate_excess(self, u: np.ndarray, dt: float):
+        """Yield ``(order, rate, over)`` for speed (order 1) and acceleration (order 2)."""
+        for order, limit in ((1, self.speed), (2, self.acceleration)):
+            if u.shape[0] > order:
+                rate = np.diff(u, n=order, axis=0) / dt**order
+                yield order, rate, np.abs(rate) > limit * (1 + 1e-9)
 
 
 @dataclass(frozen=True)
@@ -98,12 +112,17 @@ class Run:
     measured : what the joint encoders reported at time ``k * dt`` (motor side, divided by the
         gear ratio)
     true : link-side joint angles at time ``k * dt``, or ``None`` for a real robot
+    wrench : (n_samples, 6) N and N m, or ``None`` (no force/torque sensor)
+        What a wrist force/torque sensor read at time ``k * dt``: columns 0-2 the force (N) and
+        3-5 the torque (N m, about the flange origin, i.e. the origin of the last DH frame) that
+        the tool exerts on the robot's flange, both in world axes (base frame, z up).
     """
 
     dt: float
     command: np.ndarray
     measured: np.ndarray
     true: np.ndarray | None = None
+    wrench: np.ndarray | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "dt", check_dt("dt", self.dt))
@@ -118,6 +137,11 @@ class Run:
             if true.shape != command.shape:
                 raise ShapeError(f"true: expected shape {command.shape} like command, got {true.shape}")
             object.__setattr__(self, "true", readonly(true))
+        if self.wrench is not None:
+            wrench = as_signal("wrench", self.wrench)
+            if wrench.shape != (command.shape[0], 6):
+                raise ShapeError(f"wrench: expected shape ({command.shape[0]}, 6) (force N, torque N m per sample), got {wrench.shape}")
+            object.__setattr__(self, "wrench", readonly(wrench))
 
     @property
     def n_samples(self) -> int:

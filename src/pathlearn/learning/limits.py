@@ -24,18 +24,6 @@ __all__ = ["within_limits", "Corrector"]
 _HALVINGS, _TAPER = 20, 8.0
 
 
-def _violations(u: np.ndarray, limits: JointLimits, dt: float) -> np.ndarray:
-    """(N, n_joints) bool: samples involved in a speed (first difference) or acceleration (second
-    difference) above the limits, computed exactly as ``JointLimits.check`` does."""
-    bad = np.zeros(u.shape, dtype=bool)
-    for order, limit in ((1, limits.speed), (2, limits.acceleration)):
-        if u.shape[0] > order:
-            over = np.abs(np.diff(u, n=order, axis=0) / dt**order) > limit * (1 + 1e-9)
-            for shift in range(order + 1):
-                bad[shift : shift + over.shape[0]] |= over
-    return bad
-
-
 def _joints(mask: np.ndarray) -> list[int]:
     return sorted({int(j) for j in np.nonzero(mask)[1]})
 
@@ -84,7 +72,7 @@ class Corrector:
         notes = []
         for halving in range(_HALVINGS + 1):
             u, clamps = self._build(correction + local * step * change)
-            bad = _violations(u, self.limits, self.dt)
+            bad = self.limits.violations(u, self.dt)
             if not bad.any():
                 break
             touched |= bad
