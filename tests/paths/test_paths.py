@@ -47,14 +47,21 @@ def test_short_path_lowers_the_cruise_speed():
 
 def test_rectangle_length_corners_and_speed(centre):
     rc = 0.03
-    path = pl.paths.rectangle(center=centre, width=0.4, height=0.2, speed=0.375, corner_radius=rc, settle=0.0)
-    expected = 2 * (0.4 + 0.2) - 8 * rc + 2 * np.pi * rc
-    # the polyline through 3 mm samples cuts the 30 mm corners short by ~s³/24r² per sample
-    assert 0 < expected - path.length < 1e-4
+    path = pl.paths.rectangle(center=centre, width=0.4, height=0.2, speed=0.375, corner_radius=rc, settle=0.0, dt=0.001)
+    reach = pl.paths.corner_reach(rc)
+    # straight edges shortened by the blends, plus four clothoid pairs of length pi * rc each
+    expected = 2 * (0.4 + 0.2) - 8 * reach + 4 * np.pi * rc
+    assert 0 < expected - path.length < 1e-5  # the polyline through the samples cuts curves a little short
     rel = path.position - centre
-    assert np.abs(rel[:, 0]).max() <= 0.2 + 1e-12 and np.abs(rel[:, 1]).max() <= 0.1 + 1e-12
+    assert np.abs(rel[:, 0]).max() <= 0.2 and np.abs(rel[:, 1]).max() <= 0.1
     np.testing.assert_allclose(rel[:, 2], 0.0, atol=1e-12)
     assert abs(path.speed.max() - 0.375) < 1e-3
+    # continuous curvature: the acceleration peaks at speed²/rc without jumps
+    acc = np.linalg.norm(np.diff(path.position, 2, axis=0), axis=1) / path.dt**2
+    assert acc.max() == pytest.approx(0.375**2 / rc, rel=5e-3)  # sampled near the peak
+    assert np.abs(np.diff(acc)).max() < 0.05 * acc.max()
+    step = np.linalg.norm(np.diff(path.position, axis=0), axis=1)
+    assert step.max() <= 0.375 * path.dt * (1 + 1e-6)  # no gap where segments join
 
 
 def test_line_and_sampled(centre):
@@ -86,8 +93,8 @@ def test_bad_path_input():
         pl.paths.circle(center=(1, 0, 1), radius=-0.1, speed=0.2)
     with pytest.raises(ValueError, match="orientation: expected one of"):
         pl.paths.circle(center=(1, 0, 1), radius=0.1, speed=0.2, orientation="sideways")
-    with pytest.raises(ValueError, match="corner_radius"):
-        pl.paths.rectangle(center=(1, 0, 1), width=0.1, height=0.1, speed=0.2, corner_radius=0.06)
+    with pytest.raises(ValueError, match="corner_radius: expected at most 0.0267"):
+        pl.paths.rectangle(center=(1, 0, 1), width=0.1, height=0.1, speed=0.2, corner_radius=0.03)
 
 
 def test_to_joints_follows_the_path(centre):

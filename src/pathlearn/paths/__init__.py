@@ -8,7 +8,7 @@
 from .joints import to_joints
 from .path import ORIENTATIONS, Path, concatenate, orientation_matrix, sampled
 from .profile import cycloidal_profile
-from .shapes import PLANES, circle, line, rectangle
+from .shapes import PLANES, circle, corner_reach, line, rectangle
 
 __all__ = [
     "ORIENTATIONS",
@@ -16,6 +16,7 @@ __all__ = [
     "Path",
     "circle",
     "concatenate",
+    "corner_reach",
     "cycloidal_profile",
     "line",
     "orientation_matrix",

@@ -57,6 +57,21 @@ class _Curve:
         self.segments.append((abs(sweep) * radius, f))
         return self
 
+    def corner(self, start, tangent, normal, min_radius) -> "_Curve":
+        """A quarter turn from ``tangent`` to ``normal`` whose curvature rises linearly from 0 to
+        ``1 / min_radius`` and falls back (two clothoids): no jump in curvature, hence none in
+        the acceleration along the path. The corner's vertex lies ``corner_reach(min_radius)``
+        beyond ``start`` along ``tangent``."""
+        half = np.pi * min_radius / 2  # each clothoid's length: the turn kappa_max * half / 2 = pi / 4
+        s, x, y = _clothoid_pair(half)
+        start = np.asarray(start, float)
+
+        def f(q):
+            return start + np.interp(q, s, x)[:, None] * tangent + np.interp(q, s, y)[:, None] * normal
+
+        self.segments.append((2 * half, f))
+        return self
+
     @property
     def length(self) -> float:
         return sum(L for L, _ in self.segments)
@@ -70,6 +85,24 @@ class _Curve:
             if m.any():
                 out[m] = f(np.clip(s[m] - (ends[i] - L), 0.0, L))
         return out
+
+
+def _clothoid_pair(half: float, n: int = 4001):
+    """Arc length and local coordinates (along the entry tangent and the turn side) of a
+    symmetric clothoid pair turning by 90 degrees, each clothoid ``half`` m long."""
+    s = np.linspace(0.0, 2 * half, n)
+    kappa_max = np.pi / (2 * half)
+    theta = np.where(s <= half, kappa_max * s**2 / (2 * half), np.pi / 2 - kappa_max * (2 * half - s) ** 2 / (2 * half))
+    ds = np.diff(s)
+    x = np.concatenate([[0.0], np.cumsum(ds * (np.cos(theta[1:]) + np.cos(theta[:-1])) / 2)])
+    y = np.concatenate([[0.0], np.cumsum(ds * (np.sin(theta[1:]) + np.sin(theta[:-1])) / 2)])
+    return s, x, y
+
+
+def corner_reach(min_radius: float) -> float:
+    """m, distance from a blended corner's vertex at which the blend of :func:`rectangle` starts."""
+    _, x, _ = _clothoid_pair(np.pi * min_radius / 2)
+    return float(x[-1])
 
 
 def _traverse(curve: _Curve, *, speed, accel, dt, settle, orientation, name) -> Path:
@@ -128,7 +161,7 @@ def rectangle(
     height: float,
     speed: float,
     *,
-    corner_radius: float = 0.02,
+    corner_radius: float = 0.05,
     plane: str = "horizontal",
     orientation="downside",
     accel: float = 2.0,
@@ -136,28 +169,32 @@ def rectangle(
     settle: float = 0.5,
     name: str | None = None,
 ) -> Path:
-    """A rectangle ``width`` x ``height`` m (along the plane's first and second axis) with
-    circular corner blends of ``corner_radius`` m, once round counter-clockwise from the middle
-    of its first edge.
+    """A rectangle ``width`` x ``height`` m (along the plane's first and second axis), once round
+    counter-clockwise from the middle of its first edge.
+
+    Its corners are curvature-continuous blends (a pair of clothoids each) whose smallest radius
+    of curvature is ``corner_radius`` m: the centripetal acceleration rises smoothly to
+    ``speed² / corner_radius`` instead of jumping, which a learned correction could only follow
+    with a spike in joint acceleration. A blend starts :func:`corner_reach` (about 1.9 times
+    ``corner_radius``) before the vertex.
     """
     c = as_vector("center", center, size=3)
     w, h = as_positive("width", width), as_positive("height", height)
     rc = as_positive("corner_radius", corner_radius)
-    if 2 * rc > min(w, h):
-        raise ValueError(f"corner_radius: expected at most half the shorter side ({min(w, h) / 2} m), got {rc} m")
+    reach = corner_reach(rc)
+    if 2 * reach > min(w, h):
+        raise ValueError(f"corner_radius: expected at most {min(w, h) / 2 / reach * rc:.4g} m for a {w} x {h} m rectangle (the blends must fit the shorter side), got {rc} m")
     e1, e2 = _plane_axes(plane)
-    hw, hh = w / 2 - rc, h / 2 - rc
-    curve = _Curve()
     start = c - (h / 2) * e2
-    # four edges, each followed by a quarter-circle corner, counter-clockwise
-    corners = [(hw, -hh), (hw, hh), (-hw, hh), (-hw, -hh)]
-    point = start
-    for i, (cx, cy) in enumerate(corners):
-        angle0 = -np.pi / 2 + i * np.pi / 2
-        corner_c = c + cx * e1 + cy * e2
-        edge_end = corner_c + rc * (np.cos(angle0) * e1 + np.sin(angle0) * e2)
-        curve.line(point, edge_end).arc(corner_c, rc, e1, e2, angle0, np.pi / 2)
-        point = corner_c + rc * (np.cos(angle0 + np.pi / 2) * e1 + np.sin(angle0 + np.pi / 2) * e2)
+    # vertices counter-clockwise from the first edge's end, each with the edge direction leading to it
+    vertices = [(c + (w / 2) * e1 - (h / 2) * e2, e1), (c + (w / 2) * e1 + (h / 2) * e2, e2),
+                (c - (w / 2) * e1 + (h / 2) * e2, -e1), (c - (w / 2) * e1 - (h / 2) * e2, -e2)]
+    curve, point = _Curve(), start
+    for vertex, tangent in vertices:
+        normal = np.cross(np.cross(e1, e2), tangent)  # the tangent turned by +90 degrees in the plane
+        blend_start = vertex - reach * tangent
+        curve.line(point, blend_start).corner(blend_start, tangent, normal, rc)
+        point = vertex + reach * normal
     curve.line(point, start)
     label = name or f"{plane} rectangle {w * 1e3:.0f}x{h * 1e3:.0f} mm at {speed * 1e3:.0f} mm/s"
     return _traverse(curve, speed=speed, accel=accel, dt=dt, settle=settle, orientation=orientation, name=label)
