@@ -1,4 +1,5 @@
-"""Real-time factor of the simulated Manutec r3: a 10 s six-axis run after JIT warm-up.
+"""Real-time factor of the simulated Manutec r3: a 10 s six-axis run after JIT warm-up, and a
+contour-tracking circle with and without the contact.
 
 The kernels are compiled with ``cache=True``: the first call on a machine compiles and writes
 the cache, later processes load it. The warm-up time printed below is that first call (cache
@@ -33,6 +34,23 @@ def main(duration: float = 10.0, repeats: int = 5) -> None:
     print(f"warm-up (JIT compile or cache load): {warm_up:.2f} s")
     print(f"{duration:g} s six-axis run, {steps} servo steps: best {best * 1e3:.1f} ms, median {np.median(times) * 1e3:.1f} ms")
     print(f"real-time factor: {duration / best:.0f}x ({best / steps * 1e6:.2f} us per 1 ms servo step)")
+
+    # contour tracking through the compliant wrist sensor: the contact force acts every servo step
+    contour = pl.contact.Contour.irregular(robot.kinematics.position(robot.home))
+    contact = pl.contact.ContourContact(contour)
+    touching = pl.sim.ManutecR3(contact=contact)
+    q_des = pl.paths.to_joints(pl.contact.tracking_path(contact, 0.1), touching.kinematics, q0=touching.home)
+    touching.execute(q_des[:3])
+    span = (len(q_des) - 1) * robot.dt
+    steps = (len(q_des) - 1) * robot.parameters.servo_substeps
+    for label, r in (("without contact", robot), ("with contact", touching)):
+        times = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            r.execute(q_des)
+            times.append(time.perf_counter() - start)
+        best = min(times)
+        print(f"{span:.2f} s contour tracking at 100 mm/s {label}: best {best * 1e3:.1f} ms, real-time factor {span / best:.0f}x ({best / steps * 1e6:.2f} us per servo step)")
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ from .interfaces import JointLimits, PositionControlledRobot, Run
 
 __version__ = "0.1.0"
 
-_SUBMODULES = {"sim", "paths", "metrics", "kinematics", "plots", "reports"}
+_SUBMODULES = {"sim", "paths", "metrics", "kinematics", "reports", "contact"}
 _LAZY = {
     "training_motion": "identification",
     "identify": "identification",

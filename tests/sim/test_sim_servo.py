@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.integrate import quad
 
+import pathlearn as pl
 from pathlearn.sim import ManutecR3
 from pathlearn.sim._kernel import _friction_impulse, bias_forces, equilibrium, simulate
 from pathlearn.sim.manutec_r3 import _current_loop_step
@@ -39,19 +40,28 @@ def test_friction_sticks_when_it_can_stop_the_axis_within_the_period():
     assert _friction_impulse(-0.05, inv, h, rv0, peak) == pytest.approx(h * rv0)
 
 
-def test_compiled_kernel_equals_its_python_source():
-    robot = ManutecR3(noise=2e-5, seed=1)
+def _contact_at_home():
+    tcp = pl.kinematics.manutec_r3_kinematics().position(ManutecR3().home)
+    # the home TCP 6 mm inside a disc of radius 0.125 m: contact from the start
+    contour = pl.contact.Contour.irregular(tcp + [0.0, 0.119, 0.0], radius=0.125)
+    return pl.contact.ContourContact(contour, friction=0.2)
+
+
+@pytest.mark.parametrize("with_contact", [False, True])
+def test_compiled_kernel_equals_its_python_source(with_contact):
+    robot = ManutecR3(noise=2e-5, seed=1, contact=_contact_at_home() if with_contact else None)
     n = 4
     t = np.arange(n) * robot.dt
     u = robot.home + 0.01 * np.outer(t**2, [1, -1, 1, -1, 1, -1])
     noise = np.random.default_rng(0).standard_normal(u.shape) * 2e-5
-    model = (robot._chain, robot._drives, robot._servo)
+    model = (robot._chain, robot._drives, robot._servo, robot._contact)
     start = equilibrium(*model, u[0])
     np.testing.assert_allclose(start[0], equilibrium.py_func(*model, u[0])[0], rtol=0, atol=1e-15)
     compiled = simulate(*model, u, noise, *start)
     python = simulate.py_func(*model, u, noise, *start)
     for a, b in zip(compiled, python):
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+    assert np.abs(compiled[2]).max() > 5.0 if with_contact else not compiled[2].any()
 
 
 @settings(max_examples=40, deadline=None)
@@ -62,7 +72,7 @@ def test_compiled_kernel_equals_its_python_source():
 def test_equilibrium_balances_gravity_with_springs_and_holding_currents(q, payload):
     robot = ManutecR3(payload=payload)
     chain, drives, servo = robot._chain, robot._drives, robot._servo
-    q0, theta0, hold = equilibrium(chain, drives, servo, q)
+    q0, theta0, hold = equilibrium(chain, drives, servo, robot._contact, q)
     g = bias_forces(chain, q0, np.zeros(6))
     i, ne = drives.ratio, drives.stiffness.size
     spring = drives.stiffness * (theta0 - i[:ne] * q0[:ne])  # motor-side gear torque

@@ -28,6 +28,19 @@ are rigid (motor inertia reflected to the joint as armature, friction on the joi
 Mechanics are integrated with semi-implicit (symplectic) Euler; Coulomb friction with stiction
 is an implicit velocity projection: an axis sticks when friction can stop it within one servo
 period, which neither chatters nor needs smoothing.
+
+Contact with a contour and the wrist sensor
+-------------------------------------------
+With an active :class:`Contact` the tool centre point (TCP) touches a vertical cylindrical
+contour of radius ``r(theta) = R + sum_m (A_m cos m theta + B_m sin m theta)`` about a vertical
+axis. The contact is unilateral: with penetration ``g(p) = side * (r(theta) - rho)`` of the
+rigid TCP ``p`` (``rho``, ``theta``: its horizontal distance and angle about the axis) the tool
+feels ``F = -k g grad g`` while ``g > 0`` (the force of the potential ``k g² / 2``, ``k`` the
+sensor's stiffness normal to the contour) plus Coulomb friction ``mu |F|`` against the TCP's
+sliding velocity, regularised below ``slip_speed``. Every servo period the contact acts back on
+the links as ``tau = J(q)^T (F, 0)``: the geometric Jacobian of the TCP at the true link angles,
+the torque about the TCP of a point contact being zero. At each command instant the kernel
+records what the wrist sensor at the flange reads (see :func:`simulate`).
 """
 
 from __future__ import annotations
@@ -353,6 +366,150 @@ def joint_frames(chain, q):
     return kin.rot, kin.origin
 
 
+class Contact(NamedTuple):
+    """Arrays of a contour contact at the TCP and of the gripper beyond the wrist sensor.
+
+    active : bool, False: no contact and no sensor (the other fields are then ignored)
+    centre : (3,) m, a point on the contour's vertical axis (world frame)
+    radius : float m, nominal contour radius R
+    cos_coef, sin_coef : (M + 1,) m, ``A_m``, ``B_m`` of ``r(theta)`` for orders m = 0..M
+    side : float, +1 when the tool presses on the outside of the contour, -1 on the inside
+    stiffness : float N/m, stiffness of the sensor normal to the contour, at the contact point
+    friction : float, Coulomb coefficient of the contact
+    slip_speed : float m/s, speed below which friction is regularised (linear in the speed)
+    tool : (3,) m, TCP in the frame of the last joint
+    gripper : (3,) m, centre of mass of the gripper in the frame of the last joint
+    gripper_mass : float kg, mass beyond the sensor (already part of the chain's last body)
+    """
+
+    active: bool
+    centre: np.ndarray
+    radius: float
+    cos_coef: np.ndarray
+    sin_coef: np.ndarray
+    side: float
+    stiffness: float
+    friction: float
+    slip_speed: float
+    tool: np.ndarray
+    gripper: np.ndarray
+    gripper_mass: float
+
+
+def no_contact() -> Contact:
+    """An inactive :class:`Contact` (same array types as an active one: one compiled kernel)."""
+    z3 = np.zeros(3)
+    return Contact(False, z3, 0.0, np.zeros(1), np.zeros(1), 1.0, 0.0, 0.0, 1.0, z3.copy(), z3.copy(), 0.0)
+
+
+@njit(cache=True)
+def _body_point_into(kin, local, p):
+    """World position ``p`` (3,) m of the point ``local`` (3,) m fixed in the last joint's frame."""
+    n = kin.origin.shape[0]
+    R = kin.rot[n - 1]
+    for r in range(3):
+        p[r] = kin.origin[n - 1, r] + R[r, 0] * local[0] + R[r, 1] * local[1] + R[r, 2] * local[2]
+
+
+@njit(cache=True)
+def _point_velocity_into(kin, p, qd, vp, tmp):
+    """Velocity ``vp`` (3,) m/s of point ``p`` (3,) m of the last body: the linear Jacobian times ``qd``."""
+    n = kin.origin.shape[0]
+    for r in range(3):
+        vp[r] = 0.0
+    for i in range(n):
+        for r in range(3):
+            tmp[0, r] = p[r] - kin.origin[i, r]
+        _cross(kin.axis[i], tmp[0], tmp[1])
+        for r in range(3):
+            vp[r] += tmp[1, r] * qd[i]
+
+
+@njit(cache=True)
+def contour_force_into(contact, p, vp, force):
+    """Contact force ``force`` (3,) N on a tool point at ``p`` (3,) m moving at ``vp`` (3,) m/s.
+
+    Returns the penetration ``g`` (m); the force is zero when ``g <= 0``.
+    """
+    for r in range(3):
+        force[r] = 0.0
+    dx = p[0] - contact.centre[0]
+    dy = p[1] - contact.centre[1]
+    rho = np.sqrt(dx * dx + dy * dy)
+    if rho < 1e-9:
+        return 0.0
+    c1, s1 = dx / rho, dy / rho
+    A, B = contact.cos_coef, contact.sin_coef
+    radius = contact.radius + A[0]
+    slope = 0.0
+    cm, sm = 1.0, 0.0
+    for m in range(1, A.shape[0]):
+        cm, sm = cm * c1 - sm * s1, sm * c1 + cm * s1  # cos(m theta), sin(m theta)
+        radius += A[m] * cm + B[m] * sm
+        slope += m * (B[m] * cm - A[m] * sm)
+    g = contact.side * (radius - rho)
+    if g <= 0.0:
+        return g
+    # gradient of g: side * (r'(theta) / rho * e_theta - e_rho), horizontal
+    gx = contact.side * (-slope / rho * s1 - c1)
+    gy = contact.side * (slope / rho * c1 - s1)
+    k = contact.stiffness
+    force[0] = -k * g * gx
+    force[1] = -k * g * gy
+    if contact.friction > 0.0:
+        norm = np.sqrt(gx * gx + gy * gy)
+        nx, ny = gx / norm, gy / norm
+        vn = vp[0] * nx + vp[1] * ny
+        tx, ty, tz = vp[0] - vn * nx, vp[1] - vn * ny, vp[2]
+        scale = contact.friction * k * g * norm / np.sqrt(tx * tx + ty * ty + tz * tz + contact.slip_speed**2)
+        force[0] -= scale * tx
+        force[1] -= scale * ty
+        force[2] -= scale * tz
+    return g
+
+
+@njit(cache=True)
+def contact_torques_into(contact, kin, qd, tau, work):
+    """Joint torques ``tau`` (n,) N m = ``J(q)^T (F, 0)`` of the contact force at the TCP.
+
+    ``kin`` is filled for the current ``q``; ``work`` (5, 3) is scratch: on return its rows 0-2
+    hold the TCP position, its velocity and the contact force. Returns the penetration (m).
+    """
+    n = kin.origin.shape[0]
+    p, vp, force, tmp = work[0], work[1], work[2], work[3:5]
+    _body_point_into(kin, contact.tool, p)
+    _point_velocity_into(kin, p, qd, vp, tmp)
+    g = contour_force_into(contact, p, vp, force)
+    for i in range(n):
+        for r in range(3):
+            tmp[0, r] = p[r] - kin.origin[i, r]
+        _cross(tmp[0], force, tmp[1])
+        tau[i] = _dot(kin.axis[i], tmp[1])
+    return g
+
+
+@njit(cache=True)
+def contact_torques(chain, contact, q, qd):
+    """Joint torques (n,) N m of the contact at ``q`` (n,) rad, ``qd`` (n,) rad/s, and the force (3,) N."""
+    n = q.shape[0]
+    kin = new_workspace(n)
+    kinematics_into(chain, q, kin)
+    tau = np.empty(n)
+    work = np.empty((5, 3))
+    contact_torques_into(contact, kin, qd, tau, work)
+    return tau, work[2].copy()
+
+
+@njit(cache=True)
+def tool_point(chain, contact, q):
+    """(3,) m, world position of the TCP ``contact.tool`` at ``q`` (n,) rad."""
+    kin = new_workspace(q.shape[0])
+    kinematics_into(chain, q, kin)
+    p = np.empty(3)
+    _body_point_into(kin, contact.tool, p)
+    return p
+
+
 class Drives(NamedTuple):
     """Per-axis drive-train arrays, ``n`` axes of which the first ``n_elastic`` are elastic.
 
@@ -420,11 +577,12 @@ def _friction_impulse(v_free, inv_inertia, h, rv0, peak):
 
 
 @njit(cache=True)
-def equilibrium(chain, drives, servo, u0):
+def equilibrium(chain, drives, servo, contact, u0):
     """Static equilibrium at command ``u0`` (n,) rad.
 
     The motor encoders read the quantized ``ratio * u0``; the elastic axes' links hang deflected by
-    gravity through the gear springs (a fixed point, solved to round-off).
+    gravity and the contact force (if ``contact.active``) through the gear springs (a fixed
+    point, solved to round-off).
 
     Returns
     -------
@@ -441,9 +599,15 @@ def equilibrium(chain, drives, servo, u0):
     kin = new_workspace(n)
     zero = np.zeros(n)
     g = np.empty(n)
+    tau_contact = np.zeros(n)
+    work = np.empty((5, 3))
     for _ in range(100):
         kinematics_into(chain, q, kin)
         inverse_dynamics_into(chain, kin, zero, zero, g)
+        if contact.active:
+            contact_torques_into(contact, kin, zero, tau_contact, work)
+            for j in range(n):
+                g[j] -= tau_contact[j]
         change = 0.0
         for j in range(ne):
             new = (motor[j] - g[j] / (drives.ratio[j] * drives.stiffness[j])) / drives.ratio[j]
@@ -453,12 +617,16 @@ def equilibrium(chain, drives, servo, u0):
             break
     kinematics_into(chain, q, kin)
     inverse_dynamics_into(chain, kin, zero, zero, g)
+    if contact.active:
+        contact_torques_into(contact, kin, zero, tau_contact, work)
+        for j in range(n):
+            g[j] -= tau_contact[j]
     hold = g / (drives.ratio * drives.torque_constant)
     return q, motor[:ne].copy(), hold
 
 
 @njit(cache=True)
-def simulate(chain, drives, servo, commands, noise, q0, theta0, hold):
+def simulate(chain, drives, servo, contact, commands, noise, q0, theta0, hold):
     """Execute joint position commands from rest in the equilibrium ``q0, theta0, hold``.
 
     Parameters
@@ -466,6 +634,7 @@ def simulate(chain, drives, servo, commands, noise, q0, theta0, hold):
     chain : Chain, the links (armature of the rigid axes included)
     drives : Drives
     servo : Servo
+    contact : Contact, the contour and the sensor's gripper; inactive: free motion
     commands : (N, n) rad, command k applies from ``t_k = k * substeps * h``
     noise : (N, n) rad, link-side measurement noise added before quantization of sample k
     q0, theta0, hold : the start, as returned by :func:`equilibrium` for ``commands[0]``
@@ -474,6 +643,13 @@ def simulate(chain, drives, servo, commands, noise, q0, theta0, hold):
     -------
     measured : (N, n) rad, encoder counts times the link-side resolution, sampled at ``t_k``
     true : (N, n) rad, link angles at ``t_k``
+    wrench : (N, 6) N, N m, zero without contact. With contact, what the wrist sensor reads at
+        ``t_k``: force and torque (about the origin of the last joint frame, the flange) that
+        the tool exerts on the flange, world axes. The contact force at ``t_k`` plus the
+        gripper's weight and inertia, ``m (gravity - a)`` at its centre of mass, with ``a`` the
+        gripper's mean acceleration over the command cycle ending at ``t_k`` (0 at ``t_0``, at
+        rest): the measuring element averages the inertial load over a cycle, which hides the
+        current loops' ripple of single servo periods.
     """
     N, n = commands.shape
     ne = drives.stiffness.shape[0]
@@ -499,12 +675,37 @@ def simulate(chain, drives, servo, commands, noise, q0, theta0, hold):
     nr = n - ne
     W = np.empty((nr, n))  # columns of M^-1 belonging to the rigid (joint-friction) axes
     impulse = np.zeros(nr)
+    wrench = np.zeros((N, 6))
+    tau_contact = np.zeros(n)
+    work = np.empty((5, 3))
+    sense = np.zeros((5, 3))  # gripper point, its velocity, previous velocity, load, scratch
     for k in range(N):
         for j in range(n):
             motor_angle = theta[j] if j < ne else drives.ratio[j] * q[j]
             counts = np.floor((motor_angle + drives.ratio[j] * noise[k, j]) / servo.count[j] + 0.5)
             measured[k, j] = counts * servo.count[j] / drives.ratio[j]
             true[k, j] = q[j]
+        if contact.active:
+            # --- the wrist sensor: contact force plus the gripper's weight and inertia ---------
+            kinematics_into(chain, q, kin)
+            contact_torques_into(contact, kin, v, tau_contact, work)
+            pg, vg, vg_prev, load = sense[0], sense[1], sense[2], sense[3]
+            _body_point_into(kin, contact.gripper, pg)
+            _point_velocity_into(kin, pg, v, vg, work[3:5])
+            cycle = servo.substeps * h
+            for r in range(3):
+                a = (vg[r] - vg_prev[r]) / cycle if k > 0 else 0.0
+                load[r] = contact.gripper_mass * (chain.gravity[r] - a)
+                vg_prev[r] = vg[r]
+            flange = kin.origin[n - 1]
+            for r in range(3):
+                wrench[k, r] = work[2, r] + load[r]
+                work[3, r] = work[0, r] - flange[r]  # flange to TCP
+                sense[4, r] = pg[r] - flange[r]  # flange to gripper
+            _cross(work[3], work[2], work[4])
+            _cross(sense[4], load, work[3])
+            for r in range(3):
+                wrench[k, 3 + r] = work[4, r] + work[3, r]
         if k == N - 1:
             break
         for s in range(servo.substeps):
@@ -552,6 +753,10 @@ def simulate(chain, drives, servo, commands, noise, q0, theta0, hold):
                     rhs[j] = drives.ratio[j] * spring[j] - rhs[j]
                 else:
                     rhs[j] = drives.ratio[j] * motor_torque[j] - drives.rv1[j] * v[j] - rhs[j]
+            if contact.active:
+                contact_torques_into(contact, kin, v, tau_contact, work)
+                for j in range(n):
+                    rhs[j] += tau_contact[j]
             cholesky_into(M, L)
             cholesky_solve_into(L, rhs, rhs)
             for j in range(n):
@@ -588,4 +793,4 @@ def simulate(chain, drives, servo, commands, noise, q0, theta0, hold):
             for j in range(n):
                 v[j] = v_new[j]
                 q[j] += h * v[j]
-    return measured, true
+    return measured, true, wrench

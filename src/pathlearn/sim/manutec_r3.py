@@ -23,6 +23,12 @@ What one execution simulates, per axis and at 1 kHz:
 ``measured`` is what the motor encoders report, divided by the gear ratio: link-side angles on
 the grid ``k * resolution``, blind to gear deflection. ``true`` is the link angles (what a laser
 tracker would see).
+
+With ``contact=`` (a :class:`pathlearn.contact.ContourContact`) the tool centre point also presses
+against a known contour through a compliant wrist force/torque sensor (section 4 of the paper):
+the contact force acts back on the links through ``J(q)^T`` at 1 kHz, and ``Run.wrench`` records
+what the sensor reads, the gripper's weight and inertia included (see
+:func:`._kernel.simulate` and :mod:`pathlearn.contact`).
 """
 
 from __future__ import annotations
@@ -36,7 +42,7 @@ from .._validation import as_vector, readonly
 from ..errors import LimitError
 from ..interfaces import JointLimits, Run
 from ..kinematics import DEFAULT_TOOL_OFFSET, MANUTEC_R3_HOME, manutec_r3_kinematics
-from ._kernel import Chain, Drives, Servo, equilibrium, simulate
+from ._kernel import Chain, Contact, Drives, Servo, equilibrium, joint_frames, no_contact, simulate
 from .parameters import ManutecR3Parameters
 
 __all__ = ["ManutecR3"]
@@ -66,6 +72,11 @@ class ManutecR3:
     tool_offset : (3,) m
         Tool centre point in the flange frame, passed to :attr:`kinematics`; default
         :data:`pathlearn.kinematics.DEFAULT_TOOL_OFFSET`.
+    contact : pathlearn.contact.ContourContact, optional
+        A contour the TCP presses against through the compliant wrist sensor. The contact force
+        acts on the links; each run records the sensor's reading in ``Run.wrench``. The
+        gripper's mass (``contact.sensor.gripper_mass``) counts as part of ``payload``. Default:
+        free motion, ``Run.wrench`` is ``None``.
 
     Attributes
     ----------
@@ -75,6 +86,7 @@ class ManutecR3:
     limits : JointLimits, position limits and the maximum reference speeds and accelerations
     resolution : (6,) rad, link-side angle of one encoder count
     tool_offset : (3,) m
+    contact : pathlearn.contact.ContourContact or None
 
     Notes
     -----
@@ -96,6 +108,7 @@ class ManutecR3:
         encoder_counts=None,
         noise=None,
         tool_offset=DEFAULT_TOOL_OFFSET,
+        contact=None,
     ):
         if parameters is None:
             parameters = ManutecR3Parameters()
@@ -117,11 +130,21 @@ class ManutecR3:
         self.resolution = p.resolution
         self.tool_offset = readonly(as_vector("tool_offset", tool_offset, size=3))
         self._chain, self._drives, self._servo = numeric_model(p)
+        if contact is None:
+            self._contact = no_contact()
+        else:
+            from ..contact import ContourContact
+
+            if not isinstance(contact, ContourContact):
+                raise TypeError(f"contact: expected a pathlearn.contact.ContourContact, got {type(contact).__name__}")
+            self._contact = contact_model(contact, self._chain, self.kinematics)
+        self.contact = contact
         self._rng = np.random.default_rng(p.seed)
 
     def __repr__(self) -> str:
         p = self.parameters
-        return f"ManutecR3(payload={p.payload_mass:g} kg, seed={p.seed}, dead_time={p.dead_time.tolist()})"
+        extra = "" if self.contact is None else ", contact"
+        return f"ManutecR3(payload={p.payload_mass:g} kg, seed={p.seed}, dead_time={p.dead_time.tolist()}{extra})"
 
     @cached_property
     def kinematics(self):
@@ -149,7 +172,9 @@ class ManutecR3:
         Returns
         -------
         Run
-            ``measured[k]`` and ``true[k]`` (rad) are sampled at ``k * dt``.
+            ``measured[k]`` and ``true[k]`` (rad) are sampled at ``k * dt``; with a contact,
+            ``wrench[k]`` (N, N m) too: force and torque about the flange origin that the tool
+            exerts on the flange, world axes, plus the sensor's noise.
 
         Raises
         ------
@@ -161,7 +186,7 @@ class ManutecR3:
             hold.
         """
         u = self.limits.check(commands, self.dt, name="commands")
-        q0, theta0, hold = equilibrium(self._chain, self._drives, self._servo, u[0])
+        q0, theta0, hold = equilibrium(self._chain, self._drives, self._servo, self._contact, u[0])
         over = np.abs(hold) > self._drives.current_limit
         if over.any():
             j = int(np.argmax(over))
@@ -170,8 +195,13 @@ class ManutecR3:
                 f"above its limit {self._drives.current_limit[j]:.4g} A (payload {self.parameters.payload_mass:g} kg)"
             )
         noise = self._rng.standard_normal(u.shape) * self.parameters.noise
-        measured, true = simulate(self._chain, self._drives, self._servo, u, noise, q0, theta0, hold)
-        return Run(dt=self.dt, command=u, measured=measured, true=true)
+        measured, true, wrench = simulate(self._chain, self._drives, self._servo, self._contact, u, noise, q0, theta0, hold)
+        if self.contact is None:
+            return Run(dt=self.dt, command=u, measured=measured, true=true)
+        sensor = self.contact.sensor
+        if sensor.force_noise > 0 or sensor.torque_noise > 0:
+            wrench += self._rng.standard_normal(wrench.shape) * np.repeat([sensor.force_noise, sensor.torque_noise], 3)
+        return Run(dt=self.dt, command=u, measured=measured, true=true, wrench=wrench)
 
 
 def numeric_model(p: ManutecR3Parameters) -> tuple[Chain, Drives, Servo]:
@@ -220,6 +250,32 @@ def numeric_model(p: ManutecR3Parameters) -> tuple[Chain, Drives, Servo]:
         h=h,
     )
     return chain, drives, servo
+
+
+def contact_model(contact, chain: Chain, kinematics) -> Contact:
+    """The kernel's arrays for ``contact`` (a ContourContact) on the chain with ``kinematics``' tool.
+
+    The TCP and the gripper's centre of mass are given in the DH flange frame; the chain's frame
+    of the last joint differs from it by one constant rotation (the same origin), taken at q = 0.
+    """
+    q = np.zeros(chain.masses.shape[0])
+    flange = joint_frames(chain, q)[0][-1].T @ kinematics.frames(q)[6, :3, :3]
+    contour = contact.contour
+    cos_coef, sin_coef = contour.fourier_coefficients()
+    return Contact(
+        active=True,
+        centre=np.array(contour.centre),
+        radius=float(contour.radius),
+        cos_coef=cos_coef,
+        sin_coef=sin_coef,
+        side=float(contour.sign),
+        stiffness=float(contact.sensor.normal_stiffness(kinematics.tool_offset)),
+        friction=float(contact.friction),
+        slip_speed=float(contact.slip_speed),
+        tool=flange @ np.asarray(kinematics.tool_offset),
+        gripper=flange @ np.asarray(contact.sensor.gripper_com),
+        gripper_mass=float(contact.sensor.gripper_mass),
+    )
 
 
 def _current_loop_step(w: float, D: float, h: float) -> np.ndarray:
