@@ -28,6 +28,29 @@ def _circle(args) -> int:
     return 0
 
 
+def _demo(args) -> int:
+    import time
+    from pathlib import Path
+
+    from .reports import format_table1, format_table2
+    from .reports.demo import run_demo
+    from .reports.report import write_figures, write_json, write_markdown
+
+    start = time.perf_counter()
+    demo = run_demo(seed=args.seed, quick=args.quick, progress=not args.no_progress)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    figures = write_figures(demo, out)
+    demo.results["runtime_s"] = time.perf_counter() - start  # the whole demo, figures included
+    json_path = write_json(demo.results, args.json or out / "results.json")
+    report = write_markdown(demo, figures, out)
+    print(format_table1(demo.results["table1"]))
+    print()
+    print(format_table2(demo.results["table2"]))
+    print(f"\nruntime {demo.results['runtime_s']:.1f} s; wrote {json_path}, {report} and {len(figures)} figures to {out}/")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pathlearn", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -37,6 +60,13 @@ def build_parser() -> argparse.ArgumentParser:
     circle.add_argument("--plane", default="horizontal", choices=["horizontal", "vertical", "xz"])
     circle.add_argument("--seed", type=int, default=0, help="seed of the simulated measurement noise")
     circle.set_defaults(run=_circle)
+    demo = sub.add_parser("demo", help="run the paper's experiments on the simulated robot and print its tables beside ours")
+    demo.add_argument("--out", default="pathlearn-out", help="folder for the report, figures and JSON (default ./pathlearn-out/)")
+    demo.add_argument("--json", default=None, help="where to write the JSON with every number (default OUT/results.json)")
+    demo.add_argument("--seed", type=int, default=0, help="seed of the measurement noise and the excitation (default 0)")
+    demo.add_argument("--quick", action="store_true", help="a smaller version (5 learning iterations instead of 20)")
+    demo.add_argument("--no-progress", action="store_true", help="do not print progress")
+    demo.set_defaults(run=_demo)
     return parser
 
 

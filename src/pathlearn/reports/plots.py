@@ -1,0 +1,105 @@
+"""Figures of the paper's kind. The only module that imports matplotlib.
+
+Every function takes ``ax=None`` (a new figure when omitted), returns the axes and never calls
+``show()``.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def _axes(ax, size=(6.0, 4.5)):
+    if ax is None:
+        _, ax = plt.subplots(figsize=size, layout="constrained")
+    return ax
+
+
+def plot_projection(kinematics, q_des, curves: dict, *, ax=None, title=None):
+    """Figure 2: commanded and actual TCP paths projected on the xy-plane, in mm.
+
+    ``curves`` maps a label to joint angles ``(n_samples, 6)`` rad (e.g. ``{"actual": run.measured}``).
+    """
+    ax = _axes(ax)
+    p = kinematics.position(q_des) * 1e3
+    ax.plot(p[:, 0], p[:, 1], "k-", lw=1.2, label="commanded (desired)")
+    for label, q in curves.items():
+        pa = kinematics.position(q) * 1e3
+        ax.plot(pa[:, 0], pa[:, 1], lw=1.0, label=label)
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(title or "Projection of commanded and actual path to the xy-plane")
+    return ax
+
+
+def plot_error_along_path(errors: dict, dt: float, *, ax=None, title=None, log=True):
+    """Figure 5: Cartesian pose error [mm] against time for each labelled ``PathErrors``."""
+    ax = _axes(ax)
+    for label, err in errors.items():
+        t = np.arange(err.pose.size) * dt
+        ax.plot(t, np.maximum(err.pose * 1e3, 1e-4), lw=1.0, label=label)
+    if log:
+        ax.set_yscale("log")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("positional (pose) error [mm]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(title or "Positional error along the path")
+    return ax
+
+
+def plot_learning_curve(iterations, series: dict, *, ax=None, title=None):
+    """Error against learning iteration, log scale; ``series`` maps a label to values in mm."""
+    ax = _axes(ax)
+    for label, values in series.items():
+        ax.semilogy(iterations, values, "o-", ms=3, label=label)
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("mean error [mm]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(title or "Path-specific learning: error against iteration")
+    return ax
+
+
+def plot_table2(rows: list[dict], paper: list[dict] | None = None, *, ax=None, title=None):
+    """Table 2 as bars: pose error [mm] without and with feedforward, ours (and the paper's as markers)."""
+    ax = _axes(ax, size=(9.0, 4.5))
+    x = np.arange(len(rows))
+    labels = [f"{r['path']}\n{r['speed_mm_s']} mm/s" for r in rows]
+    ax.bar(x - 0.2, [r["without_mm"] for r in rows], 0.4, label="without feedforward")
+    ax.bar(x + 0.2, [r["feedforward_mm"] for r in rows], 0.4, label="with feedforward")
+    if paper:
+        ref = {(r["path"], r["speed_mm_s"]): r for r in paper}
+        for key, dx, marker in (("without_mm", -0.2, "k_"), ("feedforward_mm", 0.2, "k_")):
+            vals = [ref.get((r["path"], r["speed_mm_s"]), {}).get(key, np.nan) for r in rows]
+            ax.plot(x + dx, vals, marker, ms=18, mew=2, label="paper" if dx < 0 else None)
+    ax.set_yscale("log")
+    ax.set_xticks(x, labels, rotation=60, ha="right", fontsize="x-small")
+    ax.set_ylabel("mean cartesian pose error [mm]")
+    ax.grid(True, axis="y", which="both", alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(title or "Table 2: pose error without and with the learned feedforward")
+    return ax
+
+
+def save(ax, path) -> None:
+    """Write the figure of ``ax`` as PNG and close it."""
+    fig = ax.figure
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def grid(n: int, *, cols: int = 2):
+    """A figure with ``n`` axes in ``cols`` columns; returns (figure, flat list of the n axes)."""
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(6.0 * cols, 3.2 * rows), layout="constrained", squeeze=False)
+    flat = list(axes.ravel())
+    for ax in flat[n:]:
+        ax.remove()
+    return fig, flat[:n]

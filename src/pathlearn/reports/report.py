@@ -1,0 +1,143 @@
+"""Write the demo's outputs: JSON with every number, PNG figures, and a Markdown report."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .. import metrics
+from . import experiments as ex
+from . import plots
+from .demo import DemoResult
+from .paper import PAPER
+from .tables import format_table1, format_table2
+
+
+def write_json(results: dict, path) -> Path:
+    """Write ``results`` as indented JSON to ``path`` (folders created)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(results, indent=2) + "\n")
+    return path
+
+
+def write_figures(demo: DemoResult, out: Path) -> dict[str, str]:
+    """Draw the figures into ``out``; returns figure key -> file name."""
+    kin, dt = demo.kinematics, demo.dt
+    files = {}
+
+    ax = plots.plot_projection(kin, demo.training_q_des, {"actual (encoders), before learning": demo.training_run.measured},
+                               title="Figure 2 analogue: hor. and vert. circles, gripper upside, 500 mm/s")
+    plots.save(ax, out / "fig2_projection.png")
+    files["projection"] = "fig2_projection.png"
+
+    learned = demo.table1_learning
+    q1 = demo.table1_q_des
+    errors = {label: metrics.path_errors(kin, q1, learned.runs[i].measured)
+              for i, label in ((0, "before learning"), (1, "after 1st iteration"), (2, "after 2nd iteration")) if i < len(learned.runs)}
+    ax = plots.plot_error_along_path(errors, dt, title="Figure 5 analogue: error along Table 1's circle")
+    plots.save(ax, out / "fig5_error_along_circle.png")
+    files["error_along_path"] = "fig5_error_along_circle.png"
+
+    hist = demo.results["learning"]["table1"]
+    ax = plots.plot_learning_curve(np.arange(len(hist["pose_mm"])), {"pose error": hist["pose_mm"], "path error": hist["path_mm"]},
+                                   title="Learning Table 1's circle: error of each execution")
+    plots.save(ax, out / "learning_curve.png")
+    files["learning_curve"] = "learning_curve.png"
+
+    ax = plots.plot_table2(demo.results["table2"], PAPER["table2"])
+    plots.save(ax, out / "table2_feedforward.png")
+    files["table2"] = "table2_feedforward.png"
+
+    fig, axes = plots.grid(len(demo.table2_runs))
+    for ax, (row, q, without, with_ff) in zip(axes, demo.table2_runs):
+        plots.plot_error_along_path(
+            {"without": metrics.path_errors(kin, q, without.measured), "feedforward": metrics.path_errors(kin, q, with_ff.measured)},
+            dt, ax=ax, title=f"{row['path']}, {row['speed_mm_s']} mm/s")
+    plots.save(axes[0], out / "table2_error_along_paths.png")
+    files["table2_paths"] = "table2_error_along_paths.png"
+    return files
+
+
+def _shortfalls(results: dict) -> list[str]:
+    """Sentences naming each learning number that is worse than the paper's."""
+    notes = []
+    for column in ("commands", "feedforward"):
+        ours, paper = results["table1"][column], PAPER["table1"][column]
+        for key in ("pose_mm", "path_mm"):
+            if ours[key] > paper[key]:
+                joints = {k: v for k, v in ours.items() if k.endswith("_mrad")}
+                worst = max(joints, key=joints.get)
+                notes.append(
+                    f"Table 1, {column}: {key} {ours[key]:.3f} > paper {paper[key]:.3f}; largest joint error "
+                    f"{worst.replace('_mrad', '')} at {joints[worst]:.3f} mrad."
+                )
+    for ours, paper in zip(results["table2"], PAPER["table2"]):
+        if ours["feedforward_mm"] > paper["feedforward_mm"]:
+            notes.append(f"Table 2, {ours['path']} at {ours['speed_mm_s']} mm/s: {ours['feedforward_mm']:.3f} mm > paper {paper['feedforward_mm']:.3f} mm.")
+    return notes
+
+
+def write_markdown(demo: DemoResult, figures: dict[str, str], out: Path) -> Path:
+    """The report tying tables and figures together, ``out/report.md``."""
+    r = demo.results
+    true_t1 = format_table1(r["true"]["table1"])
+    lines = [
+        "# pathlearn demo: Lange & Hirzinger (1994) on the simulated Manutec r3",
+        "",
+        f"Seed {r['seed']}{', quick mode' if r['quick'] else ''}; wall time {r['runtime_s']:.1f} s. "
+        "Errors are means over each whole run, computed from the encoder readings as in the paper; "
+        "the paper's values are in parentheses.",
+        "",
+        "## Identified model (eq. 1)",
+        "",
+        f"Period {r['model']['dt_s'] * 1e3:g} ms; dead times n_t = {r['model']['n_t']}, impulse-response lengths "
+        f"n_g = {r['model']['n_g']}, noise std = {[round(v, 4) for v in r['model']['noise_std_mrad']]} mrad.",
+        "",
+        "## Table 1",
+        "",
+        "```",
+        format_table1(r["table1"]),
+        "```",
+        "",
+        f"![error along the circle]({figures['error_along_path']})",
+        "",
+        f"![learning curve]({figures['learning_curve']})",
+        "",
+        "## Table 2",
+        "",
+        f"The feedforward filter (n_w = {r['feedforward']['n_w']}) was trained on {r['feedforward']['trained_on']} only.",
+        "",
+        "```",
+        format_table2(r["table2"]),
+        "```",
+        "",
+        f"![Table 2]({figures['table2']})",
+        "",
+        f"![Table 2 paths]({figures['table2_paths']})",
+        "",
+        f"![Figure 2 analogue]({figures['projection']})",
+        "",
+        "## What the encoders do not see",
+        "",
+        "The same criteria from the simulator's true link-side angles (what a laser tracker would "
+        "measure; the paper could not). The difference is gear deflection under dynamic load, which "
+        "the motor encoders are blind to (paper, section 4).",
+        "",
+        "```",
+        true_t1,
+        "",
+        format_table2(r["true"]["table2"]),
+        "```",
+        "",
+        "## Where we fall short of the paper",
+        "",
+    ]
+    notes = _shortfalls(r)
+    lines += [f"- {n}" for n in notes] if notes else ["Every learning number is at or below the paper's."]
+    lines += ["", "## Geometry", "", (ex.__doc__ or "").strip(), ""]
+    path = out / "report.md"
+    path.write_text("\n".join(lines))
+    return path
