@@ -13,10 +13,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def _axes(ax, size=(6.0, 4.5)):
+def _axes(ax, size=(6.5, 4.8)):
     if ax is None:
         _, ax = plt.subplots(figsize=size, layout="constrained")
     return ax
+
+
+def _title(ax, text):
+    ax.set_title(text, fontsize="medium", wrap=True)
 
 
 def plot_projection(kinematics, q_des, curves: dict, *, ax=None, title=None):
@@ -34,7 +38,7 @@ def plot_projection(kinematics, q_des, curves: dict, *, ax=None, title=None):
     ax.set_ylabel("y [mm]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.legend(loc="best", fontsize="small")
-    ax.set_title(title or "Projection of commanded and actual path to the xy-plane")
+    _title(ax, title or "Projection of commanded and actual path to the xy-plane")
     return ax
 
 
@@ -50,7 +54,7 @@ def plot_error_along_path(errors: dict, dt: float, *, ax=None, title=None, log=T
     ax.set_ylabel("positional (pose) error [mm]")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="best", fontsize="small")
-    ax.set_title(title or "Positional error along the path")
+    _title(ax, title or "Positional error along the path")
     return ax
 
 
@@ -63,13 +67,13 @@ def plot_learning_curve(iterations, series: dict, *, ax=None, title=None):
     ax.set_ylabel("mean error [mm]")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="best", fontsize="small")
-    ax.set_title(title or "Path-specific learning: error against iteration")
+    _title(ax, title or "Path-specific learning: error against iteration")
     return ax
 
 
 def plot_table2(rows: list[dict], paper: list[dict] | None = None, *, ax=None, title=None):
     """Table 2 as bars: pose error [mm] without and with feedforward, ours (and the paper's as markers)."""
-    ax = _axes(ax, size=(9.0, 4.5))
+    ax = _axes(ax, size=(10.0, 6.5))
     x = np.arange(len(rows))
     labels = [f"{r['path']}\n{r['speed_mm_s']} mm/s" for r in rows]
     ax.bar(x - 0.2, [r["without_mm"] for r in rows], 0.4, label="without feedforward")
@@ -84,7 +88,7 @@ def plot_table2(rows: list[dict], paper: list[dict] | None = None, *, ax=None, t
     ax.set_ylabel("mean cartesian pose error [mm]")
     ax.grid(True, axis="y", which="both", alpha=0.3)
     ax.legend(loc="best", fontsize="small")
-    ax.set_title(title or "Table 2: pose error without and with the learned feedforward")
+    _title(ax, title or "Table 2: pose error without and with the learned feedforward")
     return ax
 
 

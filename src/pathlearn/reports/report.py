@@ -61,9 +61,23 @@ def write_figures(demo: DemoResult, out: Path) -> dict[str, str]:
     return files
 
 
-def _shortfalls(results: dict) -> list[str]:
-    """Sentences naming each learning number that is worse than the paper's."""
-    notes = []
+def _diagnosis(kinematics, q_des, run) -> str:
+    """Which joint and which part of the path carry the error of ``run`` against ``q_des``."""
+    err = metrics.path_errors(kinematics, q_des, run.measured)
+    joint = int(np.argmax(err.joint_mean))
+    quarters = np.array_split(np.arange(err.pose.size), 4)
+    worst = max(quarters, key=lambda idx: err.pose[idx].mean())
+    where = kinematics.position(q_des[worst]).mean(axis=0)
+    by_quarter = ", ".join(f"{err.pose[idx].mean() * 1e3:.3f}" for idx in quarters)
+    return (
+        f"largest joint error on joint {joint + 1} ({err.joint_mean[joint] * 1e3:.3f} mrad); mean pose error by quarter of "
+        f"the run {by_quarter} mm, the worst around TCP x = {where[0]:.2f} m, y = {where[1]:.2f} m, z = {where[2]:.2f} m"
+    )
+
+
+def _shortfalls(demo: DemoResult) -> list[str]:
+    """Sentences naming each learning number that is worse than the paper's, and where it comes from."""
+    results, kin, notes = demo.results, demo.kinematics, []
     for column in ("commands", "feedforward"):
         ours, paper = results["table1"][column], PAPER["table1"][column]
         for key in ("pose_mm", "path_mm"):
@@ -74,9 +88,14 @@ def _shortfalls(results: dict) -> list[str]:
                     f"Table 1, {column}: {key} {ours[key]:.3f} > paper {paper[key]:.3f}; largest joint error "
                     f"{worst.replace('_mrad', '')} at {joints[worst]:.3f} mrad."
                 )
-    for ours, paper in zip(results["table2"], PAPER["table2"]):
+    for (ours, q, _, with_ff), paper in zip(demo.table2_runs, PAPER["table2"]):
         if ours["feedforward_mm"] > paper["feedforward_mm"]:
-            notes.append(f"Table 2, {ours['path']} at {ours['speed_mm_s']} mm/s: {ours['feedforward_mm']:.3f} mm > paper {paper['feedforward_mm']:.3f} mm.")
+            notes.append(
+                f"Table 2, {ours['path']} at {ours['speed_mm_s']} mm/s: {ours['feedforward_mm']:.3f} mm > paper "
+                f"{paper['feedforward_mm']:.3f} mm; {_diagnosis(kin, q, with_ff)}."
+            )
+    limited = results["feedforward"]["limited"]
+    notes += [f"Feedforward output limited: {note}." for note in limited]
     return notes
 
 
@@ -135,8 +154,14 @@ def write_markdown(demo: DemoResult, figures: dict[str, str], out: Path) -> Path
         "## Where we fall short of the paper",
         "",
     ]
-    notes = _shortfalls(r)
-    lines += [f"- {n}" for n in notes] if notes else ["Every learning number is at or below the paper's."]
+    notes = _shortfalls(demo)
+    if notes:
+        lines += [f"- {n}" for n in notes]
+        lines += ["", "The paper explains the same kind of residual (section 3): nonlinear effects that iterative "
+                  "learning compensates but one linear filter per joint cannot represent, and a model learned on "
+                  "one path that does not predict the reactions in other regions of the workspace."]
+    else:
+        lines.append("Every learning number is at or below the paper's.")
     lines += ["", "## Geometry", "", (ex.__doc__ or "").strip(), ""]
     path = out / "report.md"
     path.write_text("\n".join(lines))
