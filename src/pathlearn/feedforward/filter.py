@@ -1,9 +1,17 @@
-"""Level 3 of the paper (sect. 2.3): the learned feedforward filter of eq. (4), offline and online.
+"""Level 3 of the paper: the learned feedforward filter of eq. (4) (sect. 2.3) and its force
+extension eq. (5) (sect. 4.1), offline and online.
 
-.. math:: u(k) = w(k) + \\sum_{i=1}^{n_w} r_i\\,\\big(w(k + s\\,(n_t + i)) - w(k)\\big)
+.. math:: u(k) = w(k) + \\sum_{i=1}^{n_w} r_{wi}\\,\\big(w(k + s\\,(n_t + i)) - w(k)\\big)
+                + \\sum_{i=1}^{n_f} r_{fi}\\,\\big(\\hat f(k + s\\,(n_t + i)) - f(k)\\big)
 
 per joint, with the joint's dead time ``n_t`` and ``s = model.dt / command_dt`` (1 when the model
-was identified at the command period). Beyond the last sample the path is held at its last value.
+was identified at the command period). ``f_hat`` are the predicted contact forces in joint space
+(``J^T`` times the wrench, N m, e.g. :func:`pathlearn.contact.predicted_joint_forces`), ``f(k)``
+the current force: by default the prediction at ``k`` (planning offline), online possibly the
+sensed value. Joint ``j`` uses its own force ``f_j`` (the filters are decoupled like the model).
+With ``n_f = 0`` (the default) this is eq. (4); with all forces zero eq. (5) *is* eq. (4): same
+coefficients and same commands, to the bit. Beyond the last sample the path and the predicted
+forces are held at their last values.
 """
 
 from __future__ import annotations
@@ -22,18 +30,23 @@ from ..identification.kalman import estimate
 
 __all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION"]
 
-#: Version of the saved layout; :meth:`Feedforward.load` refuses other versions.
-FORMAT_VERSION = 1
+#: Version of the saved layout; :meth:`Feedforward.load` reads this one and version 1 (eq. 4 only).
+FORMAT_VERSION = 2
 #: Random-walk memory of the filter parameters, in multiples of the number of equations.
 _MEMORY = 100.0
+#: Force regressors whose largest magnitude is below this fraction of the largest force are zero
+#: to rounding (e.g. the contact torque on an axis through the contact point): their taps stay 0.
+_NEGLIGIBLE_FORCE = 1e-12
 
 
 @njit(cache=True)
-def _emit(w, k, newest, r, offsets, out):
-    """Command row ``k`` from a buffer ``w`` holding sample ``t`` at row ``t % len(w)``, samples
-    after ``newest`` replaced by ``newest`` (the path held). The one formula both the offline and
-    the streaming filters use, so they agree exactly."""
-    size = w.shape[0]
+def _emit(w, f, k, newest, r, rf, offsets, current, out):
+    """Command row ``k`` from buffers ``w`` (positions) and ``f`` (predicted forces) holding
+    sample ``t`` at row ``t % len(buffer)``, samples after ``newest`` replaced by ``newest`` (held),
+    and the current force row ``current`` (n_joints,). The one formula both the offline and the
+    streaming filters use, so they agree exactly. Without force taps (``rf`` has no columns) it
+    is eq. (4), and zero forces add exact zeros."""
+    size, fsize = w.shape[0], f.shape[0]
     for j in range(r.shape[0]):
         wk = w[k % size, j]
         acc = wk
@@ -42,30 +55,41 @@ def _emit(w, k, newest, r, offsets, out):
             if t > newest:
                 t = newest
             acc += r[j, i] * (w[t % size, j] - wk)
+        for i in range(rf.shape[1]):
+            t = k + offsets[j, i]
+            if t > newest:
+                t = newest
+            acc += rf[j, i] * (f[t % fsize, j] - current[j])
         out[j] = acc
 
 
 @njit(cache=True)
-def _apply(w, r, offsets):
+def _apply(w, f, current, r, rf, offsets):
     out = np.empty_like(w)
     for k in range(w.shape[0]):
-        _emit(w, k, w.shape[0] - 1, r, offsets, out[k])
+        _emit(w, f, k, w.shape[0] - 1, r, rf, offsets, current[k], out[k])
     return out
 
 
 @njit(cache=True)
-def _push(ring, count, chunk, r, offsets, lookahead, out):
-    """Append ``chunk`` rows to the ring buffer (``count`` samples so far); write every command
-    whose lookahead has arrived to ``out``; return how many."""
-    size = ring.shape[0]
+def _push(ring, fring, count, chunk, fchunk, current, use_current, r, rf, offsets, lookahead, out):
+    """Append ``chunk`` rows (and ``fchunk`` forces when there are force taps) to the ring buffers
+    (``count`` samples so far); write every command whose lookahead has arrived to ``out``, its
+    current force from ``current`` (one row per command) if ``use_current`` else the predicted
+    force of its own sample; return how many."""
+    size, fsize = ring.shape[0], fring.shape[0]
     n_out = 0
     for t in range(chunk.shape[0]):
         newest = count + t
         for j in range(ring.shape[1]):
             ring[newest % size, j] = chunk[t, j]
+        if rf.shape[1] > 0:
+            for j in range(ring.shape[1]):
+                fring[newest % fsize, j] = fchunk[t, j]
         k = newest - lookahead
         if k >= 0:
-            _emit(ring, k, newest, r, offsets, out[n_out])
+            cur = current[n_out] if use_current else fring[k % fsize]
+            _emit(ring, fring, k, newest, r, rf, offsets, cur, out[n_out])
             n_out += 1
     return n_out
 
@@ -78,13 +102,18 @@ class StreamState:
     ----------
     buffer : (lookahead + 1, n_joints) rad, read-only; sample ``t`` sits at row ``t % len(buffer)``
     count : int, samples received since the start of the path
+    forces : (lookahead + 1, n_joints) N m or None, read-only, the predicted forces alike
+        (None without force taps)
     """
 
     buffer: np.ndarray
     count: int
+    forces: np.ndarray | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "buffer", readonly(self.buffer))
+        if self.forces is not None:
+            object.__setattr__(self, "forces", readonly(self.forces))
 
     @property
     def emitted(self) -> int:
@@ -93,96 +122,178 @@ class StreamState:
 
 
 class FeedforwardStream:
-    """Online form of a fitted :class:`Feedforward`: feed desired positions one cycle at a time.
+    """Online form of a fitted :class:`Feedforward`: feed desired positions (and, with force taps,
+    predicted joint forces) one cycle at a time.
 
     The command for sample ``k`` is returned once sample ``k + lookahead`` has arrived
-    (``lookahead = stride · (max n_t + n_w)`` samples); :meth:`flush` ends the path (held at its
-    last value) and returns the rest. Any split of a path into :meth:`step` and :meth:`process`
-    calls gives exactly :meth:`Feedforward.apply`. Made by :meth:`Feedforward.stream`.
+    (``lookahead = stride · (max n_t + max(n_w, n_f))`` samples); :meth:`flush` ends the path
+    (held at its last value) and returns the rest. Each returned command may take the current
+    force ``f(k)`` of eq. (5) (e.g. the sensed one) through ``current``, one row per returned
+    command; without it the predicted force of sample ``k`` is used. Any split of a path into
+    :meth:`step` and :meth:`process` calls gives exactly :meth:`Feedforward.apply`. Made by
+    :meth:`Feedforward.stream`.
     """
 
-    def __init__(self, r: np.ndarray, offsets: np.ndarray):
-        self._r, self._offsets = r, offsets
+    def __init__(self, r: np.ndarray, r_f: np.ndarray, offsets: np.ndarray):
+        self._r, self._rf, self._offsets = r, r_f, offsets
         self.lookahead = int(offsets.max())
-        self._ring = np.zeros((self.lookahead + 1, r.shape[0]))
+        n = r.shape[0]
+        self._ring = np.zeros((self.lookahead + 1, n))
+        self._fring = np.zeros((self.lookahead + 1, n) if self.n_f else (1, n))
         self._count = 0
-        self._row = np.empty((1, r.shape[0]))
+        self._row = np.empty((1, n))
 
     @property
     def n_joints(self) -> int:
         return self._r.shape[0]
 
     @property
+    def n_f(self) -> int:
+        """Number of force taps; with 0 the stream takes no forces."""
+        return self._rf.shape[1]
+
+    @property
     def state(self) -> StreamState:
-        return StreamState(self._ring, self._count)
+        return StreamState(self._ring, self._count, self._fring if self.n_f else None)
+
+    def completes(self, n_samples: int) -> int:
+        """How many commands the next ``n_samples`` samples complete (rows ``current`` must have)."""
+        n_samples = as_count("n_samples", n_samples)
+        return max(self._count + n_samples - self.lookahead, 0) - max(self._count - self.lookahead, 0)
 
     def reset(self) -> None:
         """Forget the path so far (start a new one)."""
         self._ring[:] = 0.0
+        self._fring[:] = 0.0
         self._count = 0
 
-    def step(self, w_k) -> np.ndarray | None:
-        """Take the desired position ``w_k`` (n_joints,) rad of the next sample; return the command
-        (n_joints,) rad for sample ``k - lookahead``, or None while the lookahead is filling."""
-        sample = as_vector("w_k", w_k, size=self.n_joints)
-        n_out = _push(self._ring, self._count, sample[None, :], self._r, self._offsets, self.lookahead, self._row)
+    def _forces(self, name, value, rows):
+        if self.n_f == 0:
+            if value is not None:
+                raise ValueError(f"{name}: this filter has no force taps (n_f = 0), so it takes no forces; got {type(value).__name__}")
+            return np.zeros((rows, self.n_joints))
+        if value is None:
+            raise ValueError(f"{name}: expected the predicted joint forces (N m) alongside the positions for the n_f = {self.n_f} force taps, got None")
+        return value
+
+    def _current(self, current, n_out):
+        if current is None:
+            return np.zeros((0, self.n_joints)), False
+        if self.n_f == 0:
+            raise ValueError(f"current: this filter has no force taps (n_f = 0), so it takes no current force; got {type(current).__name__}")
+        current = as_signal("current", current, n_joints=self.n_joints, min_samples=0)
+        if current.shape[0] != n_out:
+            raise ShapeError(f"current: expected {n_out} rows, one per command completed (samples {self.state.emitted}..), got {current.shape[0]}")
+        return current, True
+
+    def step(self, w_k, forces_k=None, *, current=None) -> np.ndarray | None:
+        """Take the desired position ``w_k`` (n_joints,) rad of the next sample and, with force
+        taps, its predicted joint force ``forces_k`` (n_joints,) N m; return the command
+        (n_joints,) rad for sample ``k - lookahead``, or None while the lookahead is filling.
+
+        ``current`` (n_joints,) N m, optional: the current force ``f`` of the returned command's
+        sample (e.g. sensed now); only when a command is returned.
+        """
+        sample = as_vector("w_k", w_k, size=self.n_joints)[None, :]
+        force = self._forces("forces_k", forces_k, 1)
+        if self.n_f:
+            force = as_vector("forces_k", force, size=self.n_joints)[None, :]
+        n_out = self.completes(1)
+        cur, use = self._current(None if current is None else as_vector("current", current, size=self.n_joints)[None, :], n_out)
+        n_out = _push(self._ring, self._fring, self._count, sample, force, cur, use, self._r, self._rf, self._offsets, self.lookahead, self._row)
         self._count += 1
         return self._row[0].copy() if n_out else None
 
-    def process(self, chunk) -> np.ndarray:
-        """Take ``chunk`` (m, n_joints) rad; return the (m', n_joints) commands completed by it."""
+    def process(self, chunk, forces=None, *, current=None) -> np.ndarray:
+        """Take ``chunk`` (m, n_joints) rad (and, with force taps, ``forces`` (m, n_joints) N m);
+        return the (m', n_joints) commands completed by it (``m' = completes(m)``).
+
+        ``current`` (m', n_joints) N m, optional: the current force of each returned command.
+        """
         chunk = as_signal("chunk", chunk, n_joints=self.n_joints, min_samples=0)
+        force = self._forces("forces", forces, chunk.shape[0])
+        if self.n_f:
+            force = as_signal("forces", force, n_joints=self.n_joints, min_samples=0)
+            if force.shape != chunk.shape:
+                raise ShapeError(f"forces: expected shape {chunk.shape} like chunk, got {force.shape}")
+        n_out = self.completes(chunk.shape[0])
+        cur, use = self._current(current, n_out)
         out = np.empty_like(chunk)
-        n_out = _push(self._ring, self._count, chunk, self._r, self._offsets, self.lookahead, out)
+        n_out = _push(self._ring, self._fring, self._count, chunk, force, cur, use, self._r, self._rf, self._offsets, self.lookahead, out)
         self._count += chunk.shape[0]
         return out[:n_out]
 
-    def flush(self) -> np.ndarray:
-        """End of the path: return the remaining (m, n_joints) commands, the path held at its last
-        sample, and reset."""
+    def flush(self, *, current=None) -> np.ndarray:
+        """End of the path: return the remaining (m, n_joints) commands, the path (and forces)
+        held at the last sample, and reset. ``current`` (m, n_joints) N m, optional, as in
+        :meth:`process`."""
         first = self.state.emitted
-        out = np.empty((self._count - first, self.n_joints))
+        n_out = self._count - first
+        cur, use = self._current(current, n_out)
+        out = np.empty((n_out, self.n_joints))
         for row, k in enumerate(range(first, self._count)):
-            _emit(self._ring, k, self._count - 1, self._r, self._offsets, out[row])
+            c = cur[row] if use else self._fring[k % self._fring.shape[0]]
+            _emit(self._ring, self._fring, k, self._count - 1, self._r, self._rf, self._offsets, c, out[row])
         self.reset()
         return out
 
 
-def _as_paths(name: str, value) -> list:
+def _as_paths(value) -> list:
     return list(value) if isinstance(value, (list, tuple)) else [value]
 
 
+def _regressors(x: np.ndarray, base: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """``x(k + offset_i) - base(k)`` (N, len(offsets)) for one joint's signal ``x`` (N,), the
+    signal held at its last sample: the regressors of eq. (4) (``x = base = w``) and of eq. (5)'s
+    force block (``x = f_hat``, ``base = f``)."""
+    n = x.shape[0]
+    return x[np.minimum(np.arange(n)[:, None] + offsets, n - 1)] - base[:, None]
+
+
 class Feedforward:
-    """The learned feedforward filter of eq. (4), trained on learned commands of one or more paths.
+    """The learned feedforward filter of eq. (4), or eq. (5) with force taps, trained on learned
+    commands of one or more paths.
 
     Parameters
     ----------
     n_w : int
-        Number of filter coefficients ``r_1 .. r_nw`` per joint (the paper uses 7).
-    prior_std : float
-        Prior standard deviation of each ``r_i`` (they are estimated by the recursive Kalman
+        Number of position coefficients ``r_w1 .. r_wnw`` per joint (the paper uses 7).
+    n_f : int
+        Number of force coefficients ``r_f1 .. r_fnf`` per joint; 0 (default) gives eq. (4).
+    prior_std : float rad/rad
+        Prior standard deviation of each ``r_wi`` (they are estimated by the recursive Kalman
         filter; the prior keeps nearly collinear regressors of a smooth path in check).
+    force_prior_std : float rad/(N m)
+        Prior standard deviation of each ``r_fi``. The default 1e-3 allows a milliradian of
+        correction per N m of force change, far more than a position-controlled joint yields
+        to (tens of microradians per N m on the simulated Manutec r3).
 
     Attributes (after :meth:`fit`)
     ------------------------------
-    r_ : (n_joints, n_w) read-only, the coefficients
+    r_ : (n_joints, n_w) rad/rad, read-only, the position coefficients ``r_w``
+    r_f_ : (n_joints, n_f) rad/(N m), read-only, the force coefficients (no columns for eq. 4)
     n_t_ : tuple of int, dead time of each joint, model samples
     stride_ : int, command samples per model sample
     command_dt_ : float, s, the command period the filter runs at
     noise_std_ : (n_joints,) rad, residual standard deviation of the fit
     """
 
-    def __init__(self, n_w: int = 7, *, prior_std: float = 1.0):
+    def __init__(self, n_w: int = 7, n_f: int = 0, *, prior_std: float = 1.0, force_prior_std: float = 1e-3):
         self.n_w = n_w
+        self.n_f = n_f
         self.prior_std = prior_std
+        self.force_prior_std = force_prior_std
 
     @classmethod
-    def from_coefficients(cls, r, *, n_t, stride: int = 1, command_dt: float, noise_std=None, prior_std: float = 1.0) -> Feedforward:
+    def from_coefficients(
+        cls, r, r_f=None, *, n_t, stride: int = 1, command_dt: float, noise_std=None, prior_std: float = 1.0, force_prior_std: float = 1e-3
+    ) -> Feedforward:
         """A fitted filter from known coefficients (e.g. ported from elsewhere or written by hand).
 
         Parameters
         ----------
-        r : (n_joints, n_w) rad/rad
+        r : (n_joints, n_w) rad/rad, position coefficients
+        r_f : (n_joints, n_f) rad/(N m), optional, force coefficients (default none: eq. 4)
         n_t : sequence of int, dead time of each joint, model samples
         stride : int, command samples per model sample
         command_dt : float, s
@@ -191,16 +302,20 @@ class Feedforward:
         r = np.array(r, dtype=np.float64)
         if r.ndim != 2 or r.shape[1] == 0:
             raise ShapeError(f"r: expected an array of shape (n_joints, n_w), got shape {r.shape}")
-        ff = cls(n_w=r.shape[1], prior_std=prior_std)
-        ff._set_learned(r, n_t, stride, command_dt, np.zeros(r.shape[0]) if noise_std is None else noise_std)
+        r_f = np.zeros((r.shape[0], 0)) if r_f is None else np.array(r_f, dtype=np.float64)
+        if r_f.ndim != 2 or r_f.shape[0] != r.shape[0]:
+            raise ShapeError(f"r_f: expected an array of shape ({r.shape[0]}, n_f) (one row per row of r), got shape {r_f.shape}")
+        ff = cls(n_w=r.shape[1], n_f=r_f.shape[1], prior_std=prior_std, force_prior_std=force_prior_std)
+        ff._set_learned(r, r_f, n_t, stride, command_dt, np.zeros(r.shape[0]) if noise_std is None else noise_std)
         return ff
 
-    def _set_learned(self, r, n_t, stride, command_dt, noise_std):
+    def _set_learned(self, r, r_f, n_t, stride, command_dt, noise_std):
         n = r.shape[0]
         n_t = tuple(as_count(f"n_t[{j}]", v) for j, v in enumerate(n_t))
         if len(n_t) != n:
             raise ShapeError(f"n_t: expected {n} dead times (one per row of r), got {len(n_t)}")
         self.r_ = readonly(as_vector("r", r.ravel()).reshape(r.shape))
+        self.r_f_ = readonly(as_vector("r_f", r_f.ravel()).reshape(r_f.shape))
         self.n_t_ = n_t
         self.stride_ = as_count("stride", stride, minimum=1)
         self.command_dt_ = check_dt("command_dt", command_dt)
@@ -210,19 +325,24 @@ class Feedforward:
         if not hasattr(self, "r_"):
             raise NotFittedError("this Feedforward is not fitted yet: call fit(w, u_new, model=...) or Feedforward.load(path)")
 
+    @staticmethod
+    def _offsets(n_t, stride: int, n_taps: int) -> np.ndarray:
+        return stride * (np.asarray(n_t)[:, None] + np.arange(1, n_taps + 1))
+
     @property
     def offsets_(self) -> np.ndarray:
-        """(n_joints, n_w) int, lookahead of every coefficient in command samples, ``stride (n_t + i)``."""
+        """(n_joints, max(n_w, n_f)) int, lookahead of tap ``i`` in command samples,
+        ``stride (n_t + i)``, shared by the position and the force coefficient ``i``."""
         self._check_fitted()
-        return self.stride_ * (np.asarray(self.n_t_)[:, None] + np.arange(1, self.r_.shape[1] + 1))
+        return self._offsets(self.n_t_, self.stride_, max(self.r_.shape[1], self.r_f_.shape[1]))
 
     @property
     def lookahead_(self) -> int:
-        """Command samples of future path the filter needs: ``stride (max n_t + n_w)``."""
+        """Command samples of future path the filter needs: ``stride (max n_t + max(n_w, n_f))``."""
         return int(self.offsets_.max())
 
-    def fit(self, w, u_new, *, model: JointModels) -> Feedforward:
-        """Estimate ``r`` per joint from desired paths and the commands learned for them.
+    def fit(self, w, u_new, *, model: JointModels, forces=None, current=None) -> Feedforward:
+        """Estimate ``r_w`` (and ``r_f``) per joint from desired paths and the commands learned for them.
 
         Parameters
         ----------
@@ -232,18 +352,27 @@ class Feedforward:
             The learned commands for each path (e.g. ``learn_path(...).commands``).
         model : JointModels
             Gives each joint's dead time and the stride ``model.dt / model.command_dt``.
+        forces : like ``w``, N m; required with ``n_f > 0``, refused with ``n_f = 0``
+            Predicted joint-space contact forces ``f_hat`` of each path
+            (:func:`pathlearn.contact.predicted_joint_forces`).
+        current : like ``w``, N m, optional
+            The current forces ``f(k)`` of eq. (5); default ``forces`` (the prediction).
 
         Returns
         -------
         self
 
-        Joints that do not move in any path get ``r = 0`` (commands equal to the path).
+        Joints that do not move in any path get ``r_w = 0`` (commands equal to the path); force
+        regressors that vanish (to rounding) on a joint leave its ``r_f`` at 0, so zero forces
+        give exactly the coefficients of eq. (4).
         """
         n_w = as_count("n_w", self.n_w, minimum=1)
+        n_f = as_count("n_f", self.n_f)
         prior_std = as_positive("prior_std", self.prior_std)
+        force_prior_std = as_positive("force_prior_std", self.force_prior_std)
         if not isinstance(model, JointModels):
             raise TypeError(f"model: expected JointModels, got {type(model).__name__}")
-        ws, us = _as_paths("w", w), _as_paths("u_new", u_new)
+        ws, us = _as_paths(w), _as_paths(u_new)
         if len(ws) != len(us) or not ws:
             raise ShapeError(f"u_new: expected {len(ws)} paths like w, got {len(us)}")
         n = model.n_joints
@@ -252,26 +381,66 @@ class Feedforward:
         for p, (x, y) in enumerate(zip(ws, us)):
             if x.shape != y.shape:
                 raise ShapeError(f"u_new[{p}]: expected shape {x.shape} like w[{p}], got {y.shape}")
-        stride = model.stride
-        offsets = stride * (np.asarray(model.n_t)[:, None] + np.arange(1, n_w + 1))
-        r, noise = np.empty((n, n_w)), np.empty(n)
+        fs, cs = self._path_forces(n_f, ws, forces, current)
+        offsets = self._offsets(model.n_t, model.stride, max(n_w, n_f))
+        scale = max((float(np.abs(f).max()) for f in fs), default=0.0)
+        prior_var = np.concatenate([np.full(n_w, prior_std**2), np.full(n_f, force_prior_std**2)])
+        r, r_f, noise = np.empty((n, n_w)), np.zeros((n, n_f)), np.empty(n)
         for j in range(n):
-            phi = np.concatenate([x[np.minimum(np.arange(x.shape[0])[:, None] + offsets[j], x.shape[0] - 1), j] - x[:, j, None] for x in ws])
+            phi = np.concatenate([_regressors(x[:, j], x[:, j], offsets[j, :n_w]) for x in ws])
+            if n_f:
+                phi_f = np.concatenate([_regressors(f[:, j], c[:, j], offsets[j, :n_f]) for f, c in zip(fs, cs)])
+                informative = np.abs(phi_f).max(axis=0) > _NEGLIGIBLE_FORCE * scale
+                phi = np.hstack([phi, phi_f[:, informative]])
+                keep = np.concatenate([np.ones(n_w, dtype=bool), informative])
+            else:
+                keep = np.ones(n_w, dtype=bool)
             target = np.concatenate([y[:, j] - x[:, j] for x, y in zip(ws, us)])
-            r[j], noise[j] = estimate(phi, target, prior_var=np.full(n_w, prior_std**2), memory=np.full(n_w, _MEMORY * target.size))
-        self._set_learned(r, model.n_t, stride, model.command_dt, noise)
+            theta, noise[j] = estimate(phi, target, prior_var=prior_var[keep], memory=np.full(phi.shape[1], _MEMORY * target.size))
+            r[j] = theta[:n_w]
+            r_f[j, keep[n_w:]] = theta[n_w:]
+        self._set_learned(r, r_f, model.n_t, model.stride, model.command_dt, noise)
         return self
 
-    def apply(self, w) -> np.ndarray:
-        """Commands (N, n_joints) rad for a whole planned path ``w`` (N, n_joints) rad at ``command_dt_``."""
+    @staticmethod
+    def _path_forces(n_f: int, ws: list, forces, current) -> tuple[list, list]:
+        """Validated per-path predicted and current forces (lists like ``ws``), empty for ``n_f = 0``."""
+        if n_f == 0:
+            for name, value in (("forces", forces), ("current", current)):
+                if value is not None:
+                    raise ValueError(f"{name}: this Feedforward has no force taps (n_f = 0), so it takes no forces; set n_f > 0 for eq. (5)")
+            return [], []
+        if forces is None:
+            raise ValueError(f"forces: expected the predicted joint forces (N, n_joints) N m of each path for the n_f = {n_f} force taps, got None")
+        out = []
+        for name, value in (("forces", forces), ("current", forces if current is None else current)):
+            items = _as_paths(value)
+            if len(items) != len(ws):
+                raise ShapeError(f"{name}: expected {len(ws)} paths like w, got {len(items)}")
+            items = [as_signal(f"{name}[{p}]", x, n_joints=ws[p].shape[1]) for p, x in enumerate(items)]
+            for p, (x, y) in enumerate(zip(ws, items)):
+                if x.shape != y.shape:
+                    raise ShapeError(f"{name}[{p}]: expected shape {x.shape} like w[{p}], got {y.shape}")
+            out.append(items)
+        return out[0], out[1]
+
+    def apply(self, w, forces=None, *, current=None) -> np.ndarray:
+        """Commands (N, n_joints) rad for a whole planned path ``w`` (N, n_joints) rad at ``command_dt_``.
+
+        ``forces`` (N, n_joints) N m, the predicted joint forces along the path, are required with
+        force taps and refused without; ``current`` (N, n_joints) N m optionally replaces the
+        current force ``f(k)`` (default: ``forces``).
+        """
         self._check_fitted()
         w = as_signal("w", w, n_joints=self.r_.shape[0])
-        return _apply(w, self.r_, self.offsets_)
+        fs, cs = self._path_forces(self.r_f_.shape[1], [w], forces, current)
+        f, c = (fs[0], cs[0]) if fs else (np.zeros_like(w), np.zeros_like(w))
+        return _apply(w, f, c, self.r_, self.r_f_, self.offsets_)
 
     def stream(self) -> FeedforwardStream:
         """A fresh online filter (see :class:`FeedforwardStream`)."""
         self._check_fitted()
-        return FeedforwardStream(self.r_, self.offsets_)
+        return FeedforwardStream(self.r_, self.r_f_, self.offsets_)
 
     def save(self, path) -> Path:
         """Write the fitted filter to ``path`` (``.npz`` appended if missing): coefficients plus JSON
@@ -282,26 +451,38 @@ class Feedforward:
         meta = {
             "format": "pathlearn.Feedforward",
             "format_version": FORMAT_VERSION,
-            "units": {"r": "rad/rad", "command_dt": "s", "noise_std": "rad", "n_t": "model samples"},
+            "units": {"r": "rad/rad", "r_f": "rad/(N m)", "command_dt": "s", "noise_std": "rad", "n_t": "model samples"},
             "n_w": self.r_.shape[1],
+            "n_f": self.r_f_.shape[1],
             "prior_std": float(self.prior_std),
+            "force_prior_std": float(self.force_prior_std),
             "n_t": list(self.n_t_),
             "stride": self.stride_,
             "command_dt": self.command_dt_,
         }
         with path.open("wb") as fh:
-            np.savez(fh, metadata=np.array(json.dumps(meta)), r=self.r_, noise_std=self.noise_std_)
+            np.savez(fh, metadata=np.array(json.dumps(meta)), r=self.r_, r_f=self.r_f_, noise_std=self.noise_std_)
         return path
 
     @classmethod
     def load(cls, path) -> Feedforward:
-        """Read a filter written by :meth:`save`; the round trip is exact."""
+        """Read a filter written by :meth:`save` (format version 2, or 1: eq. 4); the round trip is exact."""
         path = Path(path)
         path = path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
         with np.load(path, allow_pickle=False) as data:
             meta = json.loads(str(data["metadata"]))
-            if meta.get("format") != "pathlearn.Feedforward" or meta.get("format_version") != FORMAT_VERSION:
-                raise ValueError(f"path: not a pathlearn.Feedforward file of format version {FORMAT_VERSION}: {meta.get('format')!r} {meta.get('format_version')!r}")
+            if meta.get("format") != "pathlearn.Feedforward" or meta.get("format_version") not in (1, FORMAT_VERSION):
+                raise ValueError(
+                    f"path: not a pathlearn.Feedforward file of format version 1 or {FORMAT_VERSION}: {meta.get('format')!r} {meta.get('format_version')!r}"
+                )
+            r_f = data["r_f"] if "r_f" in data.files else None
             return cls.from_coefficients(
-                data["r"], n_t=meta["n_t"], stride=meta["stride"], command_dt=meta["command_dt"], noise_std=data["noise_std"], prior_std=meta["prior_std"]
+                data["r"],
+                r_f,
+                n_t=meta["n_t"],
+                stride=meta["stride"],
+                command_dt=meta["command_dt"],
+                noise_std=data["noise_std"],
+                prior_std=meta["prior_std"],
+                force_prior_std=meta.get("force_prior_std", 1e-3),
             )

@@ -154,6 +154,11 @@ class ManutecR3:
         )
 
     @property
+    def noise_std(self) -> np.ndarray:
+        """(6,) rad, standard deviation of the link-side measurement noise (``parameters.noise``)."""
+        return self.parameters.noise
+
+    @property
     def home(self) -> np.ndarray:
         """(6,) rad, mid-workspace configuration with the gripper downside (a fresh copy)."""
         return np.array(MANUTEC_R3_HOME, dtype=np.float64)
