@@ -4,9 +4,13 @@ The paper's robot (a Manutec r2) is smaller than the r3 whose parameters we simu
 paths are placed to fit the descriptions in the r3's workspace rather than copied in
 millimetres:
 
-- *gripper downside* (Figure 6): tool axis pointing down, circles of radius 150 mm around
+- *gripper downside* (Figure 6): tool axis pointing down, circles of radius 250 mm around
   ``DOWNSIDE_CENTRE``, horizontal (Table 1's path) or vertical (in the yz-plane, facing the
-  robot);
+  robot). Of the places we tried (centres x 0.4-0.8 m, y 0-0.15 m, z 0.6-1.2 m, radii
+  0.15-0.25 m), this one gives without learning the joint and Cartesian errors closest to the
+  paper's Table 1 (largest ratio); the r3's longer arm moves its joints less than the r2's for
+  the same Cartesian path, so our joint errors stay 2-3 times smaller than the paper's while
+  the Cartesian ones match;
 - *gripper upside* (Figure 1): tool axis pointing up, the first path of Table 2 a horizontal
   and then a vertical circle of 150 mm through the start point ``UPSIDE_START`` (Figure 2);
 - *x = 100 ... 650 mm* (the r2's range): on the r3 four horizontal circles of 100 mm radius,
@@ -23,15 +27,15 @@ import numpy as np
 from .. import paths
 
 #: m, centre of the downside circles (Table 1 and Table 2 rows 3-6).
-DOWNSIDE_CENTRE = (0.9, 0.0, 0.9)
+DOWNSIDE_CENTRE = (0.8, 0.0, 0.8)
 #: m, start point of the upside horizontal + vertical circles (Table 2 rows 1-2).
 UPSIDE_START = (0.9, -0.15, 1.6)
 #: m, height of the upside circles and rectangles spread along x.
 UPSIDE_HEIGHT = 1.6
 #: m, x of the centres of the circles and rectangles spread along x.
 SPREAD_X = (0.35, 0.65, 0.95, 1.25)
-#: m, circle radius of the single circles and of the spread circles.
-RADIUS, SPREAD_RADIUS = 0.15, 0.1
+#: m, radius of the downside circles, the upside circles through UPSIDE_START, the spread circles.
+DOWNSIDE_RADIUS, UPSIDE_RADIUS, SPREAD_RADIUS = 0.25, 0.15, 0.1
 #: m, side of the spread squares and their corner blend radius.
 SQUARE, CORNER = 0.25, 0.06
 
@@ -44,14 +48,15 @@ TRAINING_PATH = "hor. and vert. circles, gripper upside"
 
 def _circles_up(speed: float) -> paths.Path:
     s = np.array(UPSIDE_START)
-    horizontal = paths.circle(s + [0.0, RADIUS, 0.0], RADIUS, speed, plane="horizontal", orientation="upside", settle=0.0)
-    vertical = paths.circle(s + [0.0, 0.0, RADIUS], RADIUS, speed, plane="vertical", orientation="upside")
+    r = UPSIDE_RADIUS
+    horizontal = paths.circle(s + [0.0, r, 0.0], r, speed, plane="horizontal", orientation="upside", settle=0.0)
+    vertical = paths.circle(s + [0.0, 0.0, r], r, speed, plane="vertical", orientation="upside")
     return paths.concatenate(horizontal, vertical, name=f"{TRAINING_PATH} at {speed * 1e3:.0f} mm/s")
 
 
 def _circle_down(plane: str):
     def build(speed: float) -> paths.Path:
-        return paths.circle(DOWNSIDE_CENTRE, RADIUS, speed, plane=plane, orientation="downside")
+        return paths.circle(DOWNSIDE_CENTRE, DOWNSIDE_RADIUS, speed, plane=plane, orientation="downside")
 
     return build
 

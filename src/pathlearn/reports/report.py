@@ -62,16 +62,30 @@ def write_figures(demo: DemoResult, out: Path) -> dict[str, str]:
 
 
 def _diagnosis(kinematics, q_des, run) -> str:
-    """Which joint and which part of the path carry the error of ``run`` against ``q_des``."""
+    """Which joint, which part of the path and which effect carry the error of ``run``."""
     err = metrics.path_errors(kinematics, q_des, run.measured)
     joint = int(np.argmax(err.joint_mean))
     quarters = np.array_split(np.arange(err.pose.size), 4)
     worst = max(quarters, key=lambda idx: err.pose[idx].mean())
     where = kinematics.position(q_des[worst]).mean(axis=0)
     by_quarter = ", ".join(f"{err.pose[idx].mean() * 1e3:.3f}" for idx in quarters)
+    # direction reversals of the worst joint: where Coulomb friction and stiction change sign
+    speed = np.gradient(q_des[:, joint])
+    reversals = np.flatnonzero(np.diff(np.sign(speed[np.abs(speed) > 1e-9])) != 0)
+    near = np.zeros(err.pose.size, dtype=bool)
+    moving = np.flatnonzero(np.abs(speed) > 1e-9)
+    for k in moving[reversals]:
+        near[max(k - 5, 0) : k + 10] = True  # 40 ms before to 80 ms after
+    friction = ""
+    if near.any() and (~near).any():
+        friction = (
+            f"; on that joint {err.joint[near, joint].mean() * 1e3:.3f} mrad within 80 ms of its {reversals.size} "
+            f"direction reversals (where friction changes sign) against "
+            f"{err.joint[~near, joint].mean() * 1e3:.3f} mrad elsewhere"
+        )
     return (
-        f"largest joint error on joint {joint + 1} ({err.joint_mean[joint] * 1e3:.3f} mrad); mean pose error by quarter of "
-        f"the run {by_quarter} mm, the worst around TCP x = {where[0]:.2f} m, y = {where[1]:.2f} m, z = {where[2]:.2f} m"
+        f"largest joint error on joint {joint + 1} ({err.joint_mean[joint] * 1e3:.3f} mrad){friction}; mean pose error "
+        f"by quarter of the run {by_quarter} mm, the worst around TCP x = {where[0]:.2f} m, y = {where[1]:.2f} m, z = {where[2]:.2f} m"
     )
 
 
