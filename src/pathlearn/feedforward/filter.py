@@ -168,6 +168,7 @@ class FeedforwardStream:
         self._count = 0
 
     def _forces(self, name, value, rows):
+        """The forces taken with ``rows`` positions: (rows, n_joints) N m (zeros without force taps)."""
         if self.n_f == 0:
             if value is not None:
                 raise ValueError(f"{name}: this filter has no force taps (n_f = 0), so it takes no forces; got {type(value).__name__}")
@@ -177,13 +178,14 @@ class FeedforwardStream:
         return value
 
     def _current(self, current, n_out):
+        """(current (n_out, n_joints) N m, True) or, without ``current``, (empty, False)."""
         if current is None:
             return np.zeros((0, self.n_joints)), False
         if self.n_f == 0:
             raise ValueError(f"current: this filter has no force taps (n_f = 0), so it takes no current force; got {type(current).__name__}")
         current = as_signal("current", current, n_joints=self.n_joints, min_samples=0)
         if current.shape[0] != n_out:
-            raise ShapeError(f"current: expected {n_out} rows, one per command completed (samples {self.state.emitted}..), got {current.shape[0]}")
+            raise ShapeError(f"current: expected {n_out} rows, one per command this call completes, got {current.shape[0]}")
         return current, True
 
     def step(self, w_k, forces_k=None, *, current=None) -> np.ndarray | None:
@@ -198,8 +200,9 @@ class FeedforwardStream:
         force = self._forces("forces_k", forces_k, 1)
         if self.n_f:
             force = as_vector("forces_k", force, size=self.n_joints)[None, :]
-        n_out = self.completes(1)
-        cur, use = self._current(None if current is None else as_vector("current", current, size=self.n_joints)[None, :], n_out)
+        if current is not None:
+            current = as_vector("current", current, size=self.n_joints)[None, :]
+        cur, use = self._current(current, self.completes(1))
         n_out = _push(self._ring, self._fring, self._count, sample, force, cur, use, self._r, self._rf, self._offsets, self.lookahead, self._row)
         self._count += 1
         return self._row[0].copy() if n_out else None
@@ -264,9 +267,9 @@ class Feedforward:
         Prior standard deviation of each ``r_wi`` (they are estimated by the recursive Kalman
         filter; the prior keeps nearly collinear regressors of a smooth path in check).
     force_prior_std : float rad/(N m)
-        Prior standard deviation of each ``r_fi``. The default 1e-3 allows a milliradian of
-        correction per N m of force change, far more than a position-controlled joint yields
-        to (tens of microradians per N m on the simulated Manutec r3).
+        Prior standard deviation of each ``r_fi``. The default 1e-4 (0.1 mrad per N m of force
+        change) is the order of a position servo's transient compliance: 10 to 100 urad per N m
+        on the joints of the simulated Manutec r3.
 
     Attributes (after :meth:`fit`)
     ------------------------------
@@ -278,7 +281,7 @@ class Feedforward:
     noise_std_ : (n_joints,) rad, residual standard deviation of the fit
     """
 
-    def __init__(self, n_w: int = 7, n_f: int = 0, *, prior_std: float = 1.0, force_prior_std: float = 1e-3):
+    def __init__(self, n_w: int = 7, n_f: int = 0, *, prior_std: float = 1.0, force_prior_std: float = 1e-4):
         self.n_w = n_w
         self.n_f = n_f
         self.prior_std = prior_std
@@ -286,7 +289,7 @@ class Feedforward:
 
     @classmethod
     def from_coefficients(
-        cls, r, r_f=None, *, n_t, stride: int = 1, command_dt: float, noise_std=None, prior_std: float = 1.0, force_prior_std: float = 1e-3
+        cls, r, r_f=None, *, n_t, stride: int = 1, command_dt: float, noise_std=None, prior_std: float = 1.0, force_prior_std: float = 1e-4
     ) -> Feedforward:
         """A fitted filter from known coefficients (e.g. ported from elsewhere or written by hand).
 
@@ -484,5 +487,5 @@ class Feedforward:
                 command_dt=meta["command_dt"],
                 noise_std=data["noise_std"],
                 prior_std=meta["prior_std"],
-                force_prior_std=meta.get("force_prior_std", 1e-3),
+                force_prior_std=meta.get("force_prior_std", 1e-4),
             )

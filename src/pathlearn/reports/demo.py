@@ -108,6 +108,9 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
         "table1": table1,
         "table2": table2,
         "true": {"table1": table1_true, "table2": table2_true},
+        # gear deflection under gravity at rest at the start of Table 1's circle, which the motor
+        # encoders cannot see: a static part of every true error
+        "static_deflection_mm": float(np.linalg.norm(kin.position(learned1.runs[0].true[0]) - kin.position(learned1.runs[0].measured[0])) * 1e3),
         "paper": {"table1": PAPER["table1"], "table2": PAPER["table2"]},
         "model": {
             "dt_s": model.dt,

@@ -156,8 +156,10 @@ def write_markdown(demo: DemoResult, figures: dict[str, str], out: Path) -> Path
         "## What the encoders do not see",
         "",
         "The same criteria from the simulator's true link-side angles (what a laser tracker would "
-        "measure; the paper could not). The difference is gear deflection under dynamic load, which "
-        "the motor encoders are blind to (paper, section 4).",
+        "measure; the paper could not). The difference is gear deflection, which the motor encoders are "
+        "blind to (paper, section 4): a static part, the gears' sag under gravity "
+        f"({r['static_deflection_mm']:.3f} mm at the TCP at the start of Table 1's circle; calibration, not "
+        "learning, removes it), and a dynamic part under the accelerations of the motion.",
         "",
         "```",
         true_t1,
