@@ -20,3 +20,12 @@ def test_table2_matches_rows_by_path_and_speed_and_marks_missing_values():
     assert lines[2].split() == ["hor.", "circle,", "gripper", "downside", "375", "mm/s", "20.000", "(", "23.091)", "0.100", "(", "0.216)"]
     assert lines[3].split() == ["188", "mm/s", "10.000", "(", "13.546)", "-", "(", "0.134)"]
     assert lines[4].split()[-6:] == ["5.000", "(", "-)", "0.050", "(", "-)"]
+
+
+def test_table3_layout_and_missing_values():
+    from pathlearn.reports import format_table3
+
+    rows = [dict(r, measured_mm=0.5, true_mm=0.25) for r in PAPER["table3"][:2]]
+    lines = format_table3(rows).splitlines()
+    assert lines[2].split() == ["1", "31", "mm/s", "feedforward", "0.500", "(", "0.036)", "-", "(", "-)", "-", "(", "-)", "0.250"]
+    assert lines[3].split()[4:] == ["0.500", "(", "0.037)", "0.048", "(", "0.048)", "0.046", "(", "0.046)", "0.250"]

@@ -1,7 +1,10 @@
-"""Level 3 of the paper (sect. 2.3): a linear feedforward filter that corrects untrained paths.
+"""Level 3 of the paper: a linear feedforward filter that corrects untrained paths (sect. 2.3),
+optionally reacting to predicted contact forces (sect. 4.1).
 
 ``Feedforward(n_w).fit(w, u_new, model=model)`` learns eq. (4) from the commands ``learn_path``
-found; ``apply`` corrects a whole planned path, ``stream`` gives the online filter.
+found; ``Feedforward(n_w, n_f).fit(w, u_new, model=model, forces=f_hat)`` learns eq. (5) with
+the predicted joint-space contact forces (``pathlearn.contact.predicted_joint_forces``).
+``apply`` corrects a whole planned path, ``stream`` gives the online filter.
 """
 
 from .filter import Feedforward, FeedforwardStream, StreamState

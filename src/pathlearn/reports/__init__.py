@@ -1,6 +1,6 @@
 """Tables, the paper's reference values, and the demo's report."""
 
 from .paper import PAPER
-from .tables import format_table1, format_table2
+from .tables import format_table1, format_table2, format_table3
 
-__all__ = ["PAPER", "format_table1", "format_table2"]
+__all__ = ["PAPER", "format_table1", "format_table2", "format_table3"]

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .paper import TABLE1, TABLE2
+from .paper import TABLE1, TABLE2, TABLE3
 
 #: Table 1 rows: JSON key -> (label, unit)
 CRITERIA = {
@@ -52,4 +52,18 @@ def format_table2(rows: list[dict], paper: list[dict] = TABLE2) -> str:
             f"{name:<{path_w}} {r['speed_mm_s']:>4} mm/s"
             f"{_cell(r['without_mm'], p.get('without_mm')):>20} {_cell(r['feedforward_mm'], p.get('feedforward_mm')):>20}"
         )
+    return "\n".join(lines)
+
+
+def format_table3(rows: list[dict], paper: list[dict] = TABLE3) -> str:
+    """Table 3: mean radial path error [mm] along the contour per test, as ``ours (paper)``, with
+    the simulator's true error beside (the paper had none); rows matched by ``test``."""
+    ref = {r["test"]: r for r in paper}
+    head = f"{'test':>4} {'speed':>9} {'controller':>12} {'measured':>18} {'contour diff.':>18} {'sensed total':>18} {'true':>9}"
+    lines = ["Table 3. Mean radial path error [mm] in contact: ours (paper)", head]
+    for r in rows:
+        p = ref.get(r["test"], {})
+        cells = "".join(f"{_cell(r[k], p.get(k)):>19}" for k in ("measured_mm", "contour_difference_mm", "sensed_total_mm"))
+        true = "-" if r.get("true_mm") is None else f"{r['true_mm']:.3f}"
+        lines.append(f"{r['test']:>4} {r['speed_mm_s']:>4} mm/s {r['controller']:>12}{cells} {true:>9}")
     return "\n".join(lines)
