@@ -406,25 +406,30 @@ class Feedforward:
         return self
 
     @staticmethod
-    def _path_forces(n_f: int, ws: list, forces, current) -> tuple[list, list]:
-        """Validated per-path predicted and current forces (lists like ``ws``), empty for ``n_f = 0``."""
+    def _path_forces(n_f: int, ws: list, forces, current, *, one_path: bool = False) -> tuple[list, list]:
+        """Validated per-path predicted and current forces (lists like ``ws``), empty for ``n_f = 0``.
+        ``one_path``: ``ws`` is the single path ``w`` of :meth:`apply` (errors say ``forces``, not ``forces[0]``)."""
         if n_f == 0:
             for name, value in (("forces", forces), ("current", current)):
                 if value is not None:
                     raise ValueError(f"{name}: this Feedforward has no force taps (n_f = 0), so it takes no forces; set n_f > 0 for eq. (5)")
             return [], []
         if forces is None:
-            raise ValueError(f"forces: expected the predicted joint forces (N, n_joints) N m of each path for the n_f = {n_f} force taps, got None")
+            what = "along w" if one_path else "of each path"
+            raise ValueError(f"forces: expected the predicted joint forces (N, n_joints) N m {what} for the n_f = {n_f} force taps, got None")
         out = []
         for name, value in (("forces", forces), ("current", forces if current is None else current)):
-            items = _as_paths(value)
+            items = [value] if one_path else _as_paths(value)
             if len(items) != len(ws):
                 raise ShapeError(f"{name}: expected {len(ws)} paths like w, got {len(items)}")
-            items = [as_signal(f"{name}[{p}]", x, n_joints=ws[p].shape[1]) for p, x in enumerate(items)]
-            for p, (x, y) in enumerate(zip(ws, items)):
+            checked = []
+            for p, (x, item) in enumerate(zip(ws, items)):
+                arg, like = (name, "w") if one_path else (f"{name}[{p}]", f"w[{p}]")
+                y = as_signal(arg, item, n_joints=x.shape[1])
                 if x.shape != y.shape:
-                    raise ShapeError(f"{name}[{p}]: expected shape {x.shape} like w[{p}], got {y.shape}")
-            out.append(items)
+                    raise ShapeError(f"{arg}: expected shape {x.shape} like {like}, got {y.shape}")
+                checked.append(y)
+            out.append(checked)
         return out[0], out[1]
 
     def apply(self, w, forces=None, *, current=None) -> np.ndarray:
@@ -436,7 +441,7 @@ class Feedforward:
         """
         self._check_fitted()
         w = as_signal("w", w, n_joints=self.r_.shape[0])
-        fs, cs = self._path_forces(self.r_f_.shape[1], [w], forces, current)
+        fs, cs = self._path_forces(self.r_f_.shape[1], [w], forces, current, one_path=True)
         f, c = (fs[0], cs[0]) if fs else (np.zeros_like(w), np.zeros_like(w))
         return _apply(w, f, c, self.r_, self.r_f_, self.offsets_)
 

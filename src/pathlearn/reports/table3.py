@@ -7,14 +7,16 @@ Figure 7) with the force-extended feedforward of eq. (5).
    wrist sensor against an irregular disc (:meth:`pathlearn.contact.Contour.irregular`, radius
    125 mm, its axis through the TCP at ``robot.home``, 6 mm planned preload), with small noise
    so that a repeated test is not a copy: encoder noise of :data:`ENCODER_NOISE` counts (link
-   side, before quantization, so the servo sees it too) and white sensor noise of
+   side, added before the reported angle is quantized) and white sensor noise of
    :data:`FORCE_NOISE` N and :data:`TORQUE_NOISE` N m per component (a strain-gauge wrist sensor's
-   resolution; 20 um and 40 um of sensed deviation per sample before the evaluation's 10 Hz
-   low-pass);
+   resolution; up to 20 um and 10 um of sensed deviation per sample before the evaluation's 10 Hz
+   low-pass). Both corrupt what is recorded, not the motion: the simulator's servo reads its
+   own noise-free encoder and has no repeatability error, so two runs of the same commands
+   move identically and differ only in what the encoders and the sensor report;
 2. learns the commands (``learn_path``) of two *training* paths in contact: one turn along the
    contour at :data:`TRAINING_SPEEDS` with the preload varied smoothly by up to
-   ±:data:`PRELOAD_VARIATION` (3 to 9 mm, 3.3 to 10 N), so that the contact force changes on its
-   own and excites the force taps; no test path is a training path;
+   :data:`PRELOAD_VARIATION` (between 3 and 9 mm, 3.3 to 10 N), so that the contact force changes
+   on its own and excites the force taps; no test path is a training path;
 3. trains ``Feedforward(n_w=7, n_f=7)`` (eq. 5) on them with the predicted joint forces
    (:func:`pathlearn.contact.predicted_joint_forces` on the nominal contour, which is all a planner
    knows), and ``Feedforward(n_w=7)`` (eq. 4) on the same data for comparison;
@@ -25,6 +27,10 @@ Figure 7) with the force-extended feedforward of eq. (5).
    :func:`pathlearn.contact.evaluate_tracking` (test 1 is the reference);
 5. compares eq. (5) with eq. (4) at 31, 125, 250 and 375 mm/s, paired: two fresh robots with the
    same seed draw the same noise, so the difference is that of the commands alone.
+
+Measured and true errors are those of :func:`pathlearn.contact.evaluate_tracking` (mean absolute
+radial error along the contour, mm); ``true_mm`` includes the gear springs' static sag under
+gravity, which the encoders cannot see and which the sensed totals (relative to test 1) exclude.
 """
 
 from __future__ import annotations
@@ -54,7 +60,7 @@ __all__ = [
     "FIGURE7_TESTS",
     "Table3Result",
     "run_table3",
-    "format_table3",
+    "training_path",
 ]
 
 #: Standard deviation of the encoder noise, in encoder counts (link side: ``ENCODER_NOISE * resolution``).
@@ -140,9 +146,10 @@ def training_path(contact: ContourContact, speed: float, *, variation: float = P
     """One turn along the contour at ``speed`` m/s with a smoothly varying preload.
 
     :func:`pathlearn.contact.tracking_path` with the TCP moved radially so that the preload is
-    ``contact.preload + variation * m(s)``, ``m(s) = sin²(pi s) (sin 6 pi s + 0.5 sin(14 pi s + 1)) / 1.5``
-    along the fraction ``s`` of the path's length: three and seven periods per turn, at most
-    ``variation``, fading in and out so that the path starts and ends like the tracking path.
+    ``contact.preload + variation * m(s)`` with ``m(s)`` proportional to
+    ``sin²(pi s) (sin 6 pi s + 0.5 sin(14 pi s + 1))`` along the fraction ``s`` of the path's
+    length, scaled to ``max |m| = 1``: three and seven periods per turn, fading in and out so that
+    the path starts and ends like the tracking path.
     """
     base = tracking_path(contact, speed)
     p = np.array(base.position)
@@ -150,7 +157,8 @@ def training_path(contact: ContourContact, speed: float, *, variation: float = P
     theta = contour.angle(p)
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
     s /= s[-1]
-    m = np.sin(np.pi * s) ** 2 * (np.sin(6 * np.pi * s) + 0.5 * np.sin(14 * np.pi * s + 1.0)) / 1.5
+    m = np.sin(np.pi * s) ** 2 * (np.sin(6 * np.pi * s) + 0.5 * np.sin(14 * np.pi * s + 1.0))
+    m /= np.abs(m).max()
     radial = np.column_stack([np.cos(theta), np.sin(theta), np.zeros_like(theta)])
     p -= (contour.sign * variation * m)[:, None] * radial  # more preload: further into the contour
     return paths.sampled(p, dt=base.dt, orientation=base.rotation[0], name=f"contour, varying preload, at {speed * 1e3:.0f} mm/s")
@@ -257,7 +265,6 @@ def run_table3(
             "mean_mm": fig7.mean(axis=1).tolist(),
             "min_mm": fig7.min(axis=1).tolist(),
             "max_mm": fig7.max(axis=1).tolist(),
-            "largest_difference_between_tests_mm": float(np.ptp(fig7, axis=0).max()),
         },
         "setup": {
             "contour": {"centre_m": contact.contour.centre.tolist(), "radius_m": contact.contour.radius, "irregularity_seed": CONTOUR_SEED,
@@ -309,23 +316,3 @@ def _compare_force_terms(ff, ff4, contact_robot, commands, q_des, f_hat, kin, co
     out["largest_force_correction_urad"] = (share * 1e6).tolist()
     return out
 
-
-def format_table3(rows: list[dict], paper: list[dict] = PAPER["table3"]) -> str:
-    """Table 3 as text: per test the four mean radial errors [mm], ``ours (paper)``; rows matched by ``test``."""
-    ref = {r["test"]: r for r in paper}
-
-    def cell(ours, theirs):
-        a = "-" if ours is None else f"{ours:.3f}"
-        b = "-" if theirs is None else f"{theirs:.3f}"
-        return f"{a:>7} ({b:>5})"
-
-    keys = ("measured_mm", "contour_difference_mm", "sensed_total_mm", "true_mm")
-    heads = ("measured", "sensed - 1st contour", "total (sensed)", "true")
-    lines = [
-        "Table 3. Mean radial path error along the contour [mm]: ours (paper)",
-        f"{'test':>4} {'speed':>9} {'controller':>12}" + "".join(f"{h:>22}" for h in heads),
-    ]
-    for r in rows:
-        p = ref.get(r["test"], {})
-        lines.append(f"{r['test']:>4} {r['speed_mm_s']:>4} mm/s {r['controller']:>12}" + "".join(f"{cell(r[k], p.get(k)):>22}" for k in keys))
-    return "\n".join(lines)
