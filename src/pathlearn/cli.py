@@ -32,7 +32,7 @@ def _demo(args) -> int:
     import time
     from pathlib import Path
 
-    from .reports import format_table1, format_table2
+    from .reports import format_table1, format_table2, format_table3
     from .reports.demo import run_demo
     from .reports.report import write_figures, write_json, write_markdown
 
@@ -47,6 +47,8 @@ def _demo(args) -> int:
     print(format_table1(demo.results["table1"]))
     print()
     print(format_table2(demo.results["table2"]))
+    print()
+    print(format_table3(demo.results["table3"]))
     print(f"\nruntime {demo.results['runtime_s']:.1f} s; wrote {json_path}, {report} and {len(figures)} figures to {out}/")
     return 0
 

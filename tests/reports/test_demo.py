@@ -27,7 +27,14 @@ def test_json_layout(demo):
         assert set(row) == {"path", "speed_mm_s", "without_mm", "feedforward_mm"}
     assert set(r["true"]) == {"table1", "table2"}
     assert list(r["true"]["table1"]["commands"]) == CRITERIA
-    assert r["paper"]["table1"] == PAPER["table1"] and r["paper"]["table2"] == PAPER["table2"]
+    assert r["paper"] == PAPER
+    assert [(row["test"], row["speed_mm_s"], row["controller"]) for row in r["table3"]] == [
+        (row["test"], row["speed_mm_s"], row["controller"]) for row in PAPER["table3"]
+    ]
+    for row in r["table3"]:
+        assert set(row) == {"test", "speed_mm_s", "controller", "measured_mm", "contour_difference_mm", "sensed_total_mm", "true_mm"}
+    assert r["table3"][0]["contour_difference_mm"] is None
+    assert len(r["force_terms"]["with_force_terms_mm"]) == len(r["force_terms"]["without_force_terms_mm"])
     assert r["runtime_s"] > 0 and r["seed"] == 3 and r["quick"] is True
 
 
@@ -39,6 +46,8 @@ def test_learning_reduces_the_error_by_orders_of_magnitude(demo):
     assert t1["feedforward"]["pose_mm"] < t1["without"]["pose_mm"] / 10
     for row in r["table2"]:
         assert row["feedforward_mm"] < row["without_mm"] / 5, row
+    t3 = {row["test"]: row for row in r["table3"]}
+    assert t3[3]["measured_mm"] < t3[7]["measured_mm"]  # feedforward beats the original controller at 125 mm/s
     learning = r["learning"]["table1"]
     assert learning["pose_mm"][0] == pytest.approx(t1["without"]["pose_mm"])
     assert learning["pose_mm"][learning["best_iteration"]] == pytest.approx(t1["commands"]["pose_mm"])
@@ -48,6 +57,6 @@ def test_outputs_are_written(demo):
     out, _ = demo
     report = (out / "report.md").read_text()
     assert "## Table 1" in report and "## Table 2" in report
-    for name in ("fig2_projection.png", "fig5_error_along_circle.png", "learning_curve.png", "table2_feedforward.png", "table2_error_along_paths.png"):
+    for name in ("fig2_projection.png", "fig5_error_along_circle.png", "learning_curve.png", "table2_feedforward.png", "table2_error_along_paths.png", "fig7_sensed_minus_measured.png"):
         assert (out / name).stat().st_size > 10_000
         assert f"({name})" in report

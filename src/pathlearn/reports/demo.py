@@ -20,6 +20,7 @@ from ..learning import learn_path, within_limits
 from ..sim import ManutecR3
 from . import experiments as ex
 from .paper import PAPER
+from .table3 import Table3Result, run_table3
 
 
 #: s, the learning period: twice the 8 ms command period, as in the paper (sect. 2.1)
@@ -38,6 +39,7 @@ class DemoResult:
     training_q_des: np.ndarray
     training_run: object
     table2_runs: list = field(default_factory=list)  # (row dict, q_des, run without, run with)
+    table3: Table3Result | None = None
 
 
 def _stage(i: int, n: int, text: str, progress: bool) -> None:
@@ -51,7 +53,7 @@ def _errors(kinematics, q_des, run):
 
 
 def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> DemoResult:
-    """Run the paper on the simulated robot.
+    """Run the paper (Tables 1-3) on the simulated robot.
 
     Parameters
     ----------
@@ -63,7 +65,7 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
     iterations = 5 if quick else 20
     robot = ManutecR3(seed=seed)
     kin = robot.kinematics
-    n_stages = 5
+    n_stages = 6
 
     _stage(1, n_stages, "identifying the joint models from a slow motion with excitation", progress)
     ident_run = robot.execute(training_motion(robot, period=LEARNING_PERIOD, seed=seed))
@@ -104,6 +106,9 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
             table2_true.append({**row, "without_mm": t0.table()["pose_mm"], "feedforward_mm": t1.table()["pose_mm"]})
             table2_runs.append((table2[-1], q, without, with_ff))
 
+    _stage(6, n_stages, "Table 3: contour tracking in contact, verified with the compliant sensor", progress)
+    table3 = run_table3(model, parameters=robot.parameters, seed=seed, quick=quick, progress=progress)
+
     results = {
         "table1": table1,
         "table2": table2,
@@ -111,7 +116,9 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
         # gear deflection under gravity at rest at the start of Table 1's circle, which the motor
         # encoders cannot see: a static part of every true error
         "static_deflection_mm": float(np.linalg.norm(kin.position(learned1.runs[0].true[0]) - kin.position(learned1.runs[0].measured[0])) * 1e3),
-        "paper": {"table1": PAPER["table1"], "table2": PAPER["table2"]},
+        "table3": table3.results["table3"],
+        "force_terms": table3.results["force_terms"],
+        "paper": PAPER,
         "model": {
             "dt_s": model.dt,
             "n_t": [int(v) for v in model.n_t],
@@ -123,6 +130,7 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
             "training_path": _history(learned_train),
         },
         "feedforward": {"n_w": 7, "trained_on": f"{ex.TRAINING_PATH} at 500 mm/s", "limited": limited},
+        "contact": {key: table3.results[key] for key in ("setup", "figure7")},
         "seed": seed,
         "quick": quick,
         "runtime_s": time.perf_counter() - start,
@@ -136,6 +144,7 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
         training_q_des=q_train,
         training_run=learned_train.runs[0],
         table2_runs=table2_runs,
+        table3=table3,
     )
 
 

@@ -92,6 +92,20 @@ def plot_table2(rows: list[dict], paper: list[dict] | None = None, *, ax=None, t
     return ax
 
 
+def plot_figure7(angle, curves: dict, *, ax=None, title=None):
+    """Figure 7: ``|sensed - measured radial position|`` [mm] along the contour angle [rad] for
+    each labelled ``(M,)`` curve."""
+    ax = _axes(ax)
+    for label, values in curves.items():
+        ax.plot(np.degrees(angle), values, lw=1.0, label=label)
+    ax.set_xlabel("contour angle [deg]")
+    ax.set_ylabel("sensed minus measured radial position [mm]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    _title(ax, title or "Difference between sensed and measured radial position")
+    return ax
+
+
 def save(ax, path) -> None:
     """Write the figure of ``ax`` as PNG and close it."""
     fig = ax.figure

@@ -12,7 +12,7 @@ from . import experiments as ex
 from . import plots
 from .demo import DemoResult
 from .paper import PAPER
-from .tables import format_table1, format_table2
+from .tables import format_table1, format_table2, format_table3
 
 
 def write_json(results: dict, path) -> Path:
@@ -58,7 +58,20 @@ def write_figures(demo: DemoResult, out: Path) -> dict[str, str]:
             dt, ax=ax, title=f"{row['path']}, {row['speed_mm_s']} mm/s")
     plots.save(axes[0], out / "table2_error_along_paths.png")
     files["table2_paths"] = "table2_error_along_paths.png"
+    t3 = demo.table3
+    curves = {f"{v} mm/s": values for v, values in zip(t3.figure7_speeds, t3.figure7_mm)}
+    ax = plots.plot_figure7(t3.figure7_angle, curves, title="Figure 7 analogue: sensed minus measured radial position, learned feedforward")
+    plots.save(ax, out / "fig7_sensed_minus_measured.png")
+    files["figure7"] = "fig7_sensed_minus_measured.png"
     return files
+
+
+def _force_terms_table(force_terms: dict) -> str:
+    keys = [k for k in ("with_force_terms_mm", "without_force_terms_mm") if k in force_terms]
+    lines = [f"{'speed [mm/s]':<34}" + "".join(f"{v:>9}" for v in force_terms["speeds_mm_s"])]
+    for key in keys:
+        lines.append(f"{key.replace('_', ' ').replace(' mm', ' [mm]'):<34}" + "".join(f"{v:>9.4f}" for v in force_terms[key]))
+    return "\n".join(lines)
 
 
 def _diagnosis(kinematics, q_des, run) -> str:
@@ -152,6 +165,25 @@ def write_markdown(demo: DemoResult, figures: dict[str, str], out: Path) -> Path
         f"![Table 2 paths]({figures['table2_paths']})",
         "",
         f"![Figure 2 analogue]({figures['projection']})",
+        "",
+        "## Table 3: verification with a compliant force/torque sensor",
+        "",
+        "The gripper tracks a known circular contour with small fixed irregularities in contact; the "
+        "sensor's deflection (2.5 N/mm, 0.5 N m/mm) tells where the arm really is. Tests 1-5 use the "
+        "feedforward with the force terms of eq. (5), tests 6-7 the original controller; the last column "
+        "is the simulator's true radial error, which the paper could not measure.",
+        "",
+        "```",
+        format_table3(r["table3"]),
+        "```",
+        "",
+        f"![Figure 7 analogue]({figures['figure7']})",
+        "",
+        "Mean radial error in contact with and without the force terms of eq. (5), same training data:",
+        "",
+        "```",
+        _force_terms_table(r["force_terms"]),
+        "```",
         "",
         "## What the encoders do not see",
         "",
