@@ -7,7 +7,6 @@ with the runs that the figures are drawn from.
 
 from __future__ import annotations
 
-import sys
 import time
 from dataclasses import dataclass, field
 
@@ -19,6 +18,7 @@ from ..identification import identify, training_motion
 from ..learning import learn_path, within_limits
 from ..sim import ManutecR3
 from . import experiments as ex
+from ._progress import stage
 from .paper import PAPER
 from .table3 import Table3Result, run_table3
 
@@ -42,11 +42,6 @@ class DemoResult:
     table3: Table3Result | None = None
 
 
-def _stage(i: int, n: int, text: str, progress: bool) -> None:
-    if progress:
-        print(f"[{i}/{n}] {text}", file=sys.stderr, flush=True)
-
-
 def _errors(kinematics, q_des, run):
     """(encoder errors, true errors) of a run against ``q_des``."""
     return metrics.path_errors(kinematics, q_des, run.measured), metrics.path_errors(kinematics, q_des, run.true)
@@ -67,20 +62,20 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
     kin = robot.kinematics
     n_stages = 6
 
-    _stage(1, n_stages, "identifying the joint models from a slow motion with excitation", progress)
+    stage("", 1, n_stages, "identifying the joint models from a slow motion with excitation", progress)
     ident_run = robot.execute(training_motion(robot, period=LEARNING_PERIOD, seed=seed))
     model = identify(ident_run.command, ident_run.measured, dt=ident_run.dt, period=LEARNING_PERIOD)
 
-    _stage(2, n_stages, f"learning the commands of Table 1's circle ({iterations} iterations)", progress)
+    stage("", 2, n_stages, f"learning the commands of Table 1's circle ({iterations} iterations)", progress)
     _, q1 = ex.joint_path(robot, ex.TABLE1_PATH, 375)
     learned1 = learn_path(robot, q1, model, iterations=iterations, progress=progress)
 
-    _stage(3, n_stages, f"training the feedforward on Table 2's first path ({iterations} iterations)", progress)
+    stage("", 3, n_stages, f"training the feedforward on Table 2's first path ({iterations} iterations)", progress)
     _, q_train = ex.joint_path(robot, ex.TRAINING_PATH, 500)
     learned_train = learn_path(robot, q_train, model, iterations=iterations, progress=progress)
     ff = Feedforward(n_w=7).fit(q_train, learned_train.commands, model=model)
 
-    _stage(4, n_stages, "Table 1: without learning, modified commands, feedforward", progress)
+    stage("", 4, n_stages, "Table 1: without learning, modified commands, feedforward", progress)
     limited = []
 
     def feedforward_run(q, label):
@@ -94,7 +89,7 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
         enc, true = _errors(kin, q1, run)
         table1[column], table1_true[column] = enc.table(), true.table()
 
-    _stage(5, n_stages, "Table 2: every path without and with the feedforward", progress)
+    stage("", 5, n_stages, "Table 2: every path without and with the feedforward", progress)
     table2, table2_true, table2_runs = [], [], []
     for name, (_, _, speeds) in ex.TABLE2_PATHS.items():
         for speed in speeds:
@@ -106,7 +101,7 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
             table2_true.append({**row, "without_mm": t0.table()["pose_mm"], "feedforward_mm": t1.table()["pose_mm"]})
             table2_runs.append((table2[-1], q, without, with_ff))
 
-    _stage(6, n_stages, "Table 3: contour tracking in contact, verified with the compliant sensor", progress)
+    stage("", 6, n_stages, "Table 3: contour tracking in contact, verified with the compliant sensor", progress)
     table3 = run_table3(model, parameters=robot.parameters, seed=seed, quick=quick, progress=progress)
 
     results = {

@@ -64,7 +64,7 @@ def _circle_down(plane: str):
 def _spread(shape: str):
     def build(speed: float) -> paths.Path:
         pieces = []
-        for i, x in enumerate(SPREAD_X):
+        for x in SPREAD_X:
             c = np.array([x, 0.0, UPSIDE_HEIGHT])
             if shape == "circle":
                 piece = paths.circle(c, SPREAD_RADIUS, speed, start_angle=np.pi, orientation="upside", settle=0.0)

@@ -35,7 +35,6 @@ gravity, which the encoders cannot see and which the sensed totals (relative to 
 
 from __future__ import annotations
 
-import sys
 import time
 from dataclasses import dataclass
 
@@ -48,6 +47,7 @@ from ..identification import JointModels
 from ..learning import learn_path, within_limits
 from ..sim import ManutecR3
 from ..sim.parameters import ManutecR3Parameters
+from ._progress import stage
 from .paper import PAPER
 
 __all__ = [
@@ -137,11 +137,6 @@ class Table3Result:
         return self.evaluation.figure7_mm[[t - 1 for t in FIGURE7_TESTS]]
 
 
-def _stage(i: int, n: int, text: str, progress: bool) -> None:
-    if progress:
-        print(f"[table 3: {i}/{n}] {text}", file=sys.stderr, flush=True)
-
-
 def training_path(contact: ContourContact, speed: float, *, variation: float = PRELOAD_VARIATION) -> paths.Path:
     """One turn along the contour at ``speed`` m/s with a smoothly varying preload.
 
@@ -219,7 +214,7 @@ def run_table3(
         return predicted_joint_forces(q, kin, nominal, dt=dt)
 
     n_stages = 4
-    _stage(1, n_stages, f"learning the training paths in contact at {', '.join(map(str, TRAINING_SPEEDS))} mm/s ({iterations} iterations)", progress)
+    stage("table 3: ", 1, n_stages, f"learning the training paths in contact at {', '.join(map(str, TRAINING_SPEEDS))} mm/s ({iterations} iterations)", progress)
     training = []
     for speed in TRAINING_SPEEDS:
         q = joints(training_path(contact, speed * 1e-3))
@@ -240,7 +235,7 @@ def run_table3(
         limited.extend(f"{label} at {v} mm/s: {note}" for note in notes)
         return u
 
-    _stage(2, n_stages, "Table 3: tests 1-5 with the eq. (5) feedforward, 6-7 with the original controller", progress)
+    stage("table 3: ", 2, n_stages, "Table 3: tests 1-5 with the eq. (5) feedforward, 6-7 with the original controller", progress)
     runs = []
     for test, v, controller in TESTS:
         u = commands(ff, v, f"test {test}") if controller == "feedforward" else q_des[v]
@@ -250,11 +245,11 @@ def run_table3(
     for row, values in zip(table3, evaluation.table()):
         row.update({key: values[key] for key in ("measured_mm", "contour_difference_mm", "sensed_total_mm", "true_mm")})
 
-    _stage(3, n_stages, "the force terms: eq. (5) against eq. (4) trained on the same data", progress)
+    stage("table 3: ", 3, n_stages, "the force terms: eq. (5) against eq. (4) trained on the same data", progress)
     force_terms = _compare_force_terms(ff, ff4, contact_robot, commands, q_des, f_hat, kin, contact)
     force_terms["repeatability_mm"] = abs(table3[0]["measured_mm"] - table3[1]["measured_mm"])
 
-    _stage(4, n_stages, "collecting the results", progress)
+    stage("table 3: ", 4, n_stages, "collecting the results", progress)
     fig7 = evaluation.figure7_mm[[t - 1 for t in FIGURE7_TESTS]]
     results = {
         "table3": table3,
