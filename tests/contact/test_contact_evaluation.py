@@ -56,7 +56,7 @@ def test_sensed_contour_evaluation_recovers_a_known_injected_radial_error(contac
     ev = pl.contact.evaluate_tracking(runs, r3_kinematics, contact)
     theta = ev.angle
     first, *others = ev.tests
-    assert first.contour_difference_mm is None and first.sensed_total_mm is None
+    assert first.contour_difference_mm is None and first.sensed_total_mm == first.measured_mm
     assert first.measured_mm == pytest.approx(first.true_mm, abs=1e-6)
     assert first.measured_mm == pytest.approx(np.mean(np.abs(2e-5 * np.cos(2 * theta))) * 1e3, abs=1e-5)
     for t in others:
@@ -133,7 +133,7 @@ def test_table_rows_carry_the_four_numbers(simulated):
     rows = ev.table()
     assert [r["test"] for r in rows] == [1, 2]
     assert set(rows[0]) == {"test", "measured_mm", "contour_difference_mm", "sensed_total_mm", "true_mm"}
-    assert rows[0]["contour_difference_mm"] is None and rows[0]["sensed_total_mm"] is None
+    assert rows[0]["contour_difference_mm"] is None and rows[0]["sensed_total_mm"] == rows[0]["measured_mm"]
     assert all(isinstance(rows[1][k], float) for k in ("measured_mm", "contour_difference_mm", "sensed_total_mm", "true_mm"))
     assert ev.path_radius == pytest.approx(0.119)
     assert not ev.angle.flags.writeable and not ev.tests[1].sensed.flags.writeable

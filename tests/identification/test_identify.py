@@ -1,4 +1,5 @@
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -92,8 +93,12 @@ def test_predict_matches_eq1_by_hand():
 def test_truncated_impulse_response_is_flagged():
     plant = LinearPlant.second_order([20.0], [1.0], n_t=2, noise_std=NOISE, resolution=RESOLUTION, seed=1)
     run = plant.execute(pl.training_motion(plant, seed=1))
-    model = pl.identify(run.command, run.measured, dt=run.dt, max_n_g=12)
+    with pytest.warns(UserWarning, match=r"joints \[0\] chose n_g = 12, the top of the search"):
+        model = pl.identify(run.command, run.measured, dt=run.dt, max_n_g=12)
     assert model.selection[0].at_bound and "top of the n_g range" in model.selection[0].describe()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        pl.identify(run.command, run.measured, dt=run.dt, n_g=12)  # given, not searched: no warning
 
 
 def test_save_load_round_trip_is_exact(tmp_path, fir_model):
@@ -186,3 +191,4 @@ def test_bad_model(kwargs, error, match):
     args = {"dt": 0.008, "command_dt": 0.008, "n_t": (1,), "g": (np.ones(2),), "g0": [0.0], "noise_std": [0.0], **kwargs}
     with pytest.raises(error, match=match):
         JointModels(**args)
+

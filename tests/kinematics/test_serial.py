@@ -117,3 +117,21 @@ def test_inputs_are_not_modified(r3_kinematics):
     np.testing.assert_array_equal(p, p0)
     np.testing.assert_array_equal(R, R0)
     np.testing.assert_array_equal(q, q0)
+
+
+def test_path_ending_exactly_at_the_wrist_singularity(r3_kinematics):
+    # sin q5 = 0 exactly at the last sample: joint 4 must keep its value, not jump
+    q5 = np.linspace(0.3, 0.0, 50)
+    q = np.tile([0.1, 0.3, 1.0, 0.2, 0.0, -0.4], (50, 1))
+    q[:, 4] = q5
+    p, R = r3_kinematics.forward(q)
+    path = pl.paths.sampled(p, dt=0.008, orientation=R)
+    q_back = pl.paths.to_joints(path, r3_kinematics, q0=q[0])
+    np.testing.assert_allclose(q_back, q, atol=1e-7)
+
+
+def test_a_flip_through_the_base_axis_is_named_a_singularity(r3_kinematics):
+    p0 = r3_kinematics.position(HOME)
+    line = pl.paths.line((0.3, 0.0, p0[2]), (-0.3, 0.0, p0[2]), 0.1, settle=0.0)
+    with pytest.raises(LimitError, match="jumps .* near a singularity"):
+        pl.paths.to_joints(line, r3_kinematics, q0=HOME)

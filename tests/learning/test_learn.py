@@ -75,7 +75,8 @@ def q_minus(res, i):
 def test_truncated_identified_model_of_a_lag_plant():
     plant = LinearPlant.second_order([40.0, 20.0], [0.7, 1.0], n_t=[2, 3], resolution=RESOLUTION, noise_std=NOISE, seed=3)
     run = plant.execute(pl.training_motion(plant, seed=1))
-    model = pl.identify(run.command, run.measured, dt=run.dt)  # 20 taps: joint 2 badly truncated
+    with pytest.warns(UserWarning, match="top of the search"):  # at 8 ms the slow joints need more than 20 taps
+        model = pl.identify(run.command, run.measured, dt=run.dt)  # 20 taps: joint 2 badly truncated
     q = _path()
     res = pl.learn_path(plant, q, model, iterations=30, patience=None, progress=False)
     assert np.all(_rms(q - res.best_run.measured) < 1.3 * FLOOR)
@@ -206,6 +207,6 @@ def test_model_must_fit_the_robot():
     one_joint = JointModels(dt=0.008, command_dt=0.008, n_t=(1,), g=(np.ones(2),), g0=[0.0], noise_std=[NOISE])
     with pytest.raises(pl.ShapeError, match="model: expected a model of 2 joints"):
         pl.learn_path(_plant(), q, one_joint, progress=False)
-    slow = JointModels(dt=0.012, command_dt=0.004, n_t=(1, 1), g=(np.ones(2), np.ones(2)), g0=[0.0, 0.0], noise_std=[NOISE, NOISE])
-    with pytest.raises(ValueError, match="model.dt: expected a positive integer multiple of dt = 0.008"):
-        pl.learn_path(_plant(), q, slow, progress=False)
+    other_robot = JointModels(dt=0.012, command_dt=0.004, n_t=(1, 1), g=(np.ones(2), np.ones(2)), g0=[0.0, 0.0], noise_std=[NOISE, NOISE])
+    with pytest.raises(ValueError, match="model: identified from commands every 0.004 s, but robot.dt is 0.008 s"):
+        pl.learn_path(_plant(), q, other_robot, progress=False)

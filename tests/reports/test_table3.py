@@ -29,7 +29,7 @@ def test_json_layout(table3):
     assert [(row["test"], row["speed_mm_s"], row["controller"]) for row in rows] == [(p["test"], p["speed_mm_s"], p["controller"]) for p in PAPER["table3"]]
     for row in rows:
         assert set(row) == ROW_KEYS
-    assert rows[0]["contour_difference_mm"] is None and rows[0]["sensed_total_mm"] is None
+    assert rows[0]["contour_difference_mm"] is None and rows[0]["sensed_total_mm"] == rows[0]["measured_mm"]
     for row in rows[1:]:
         assert all(isinstance(row[k], float) for k in ROW_KEYS - {"test", "speed_mm_s", "controller"})
     ft = r["force_terms"]

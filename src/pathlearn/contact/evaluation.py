@@ -102,20 +102,20 @@ class TrackingTest:
     ----------
     measured_mm : float, mean |measured radial error| (encoders)
     contour_difference_mm : float or None, mean |sensed contour - that of test 1|; None for test 1
-    sensed_total_mm : float or None, mean |total sensed radial error|; None for test 1 (it is
-        the reference: its total equals its measured error by construction)
+    sensed_total_mm : float, mean |total sensed radial error|; for test 1, the reference, it
+        equals its measured error by construction
     true_mm : float or None, mean |true radial error|; None without ``run.true``
     measured : (M,) m, ``rho_meas - R_path``
     deviation : (M,) m, sensed minus measured radial position, ``c - rho_meas`` (about the
         sensed radial deviation ``delta_rho``; Figure 7 plots its absolute value)
     contour : (M,) m, sensed contour ``c`` minus the nominal contour radius
-    sensed : (M,) m or None, total sensed radial error ``rho_meas - R_path - (c - c_1)``
+    sensed : (M,) m, total sensed radial error ``rho_meas - R_path - (c - c_1)``
     true : (M,) m or None, ``rho_true - R_path``
     """
 
     measured_mm: float
     contour_difference_mm: float | None
-    sensed_total_mm: float | None
+    sensed_total_mm: float
     true_mm: float | None
     measured: np.ndarray
     deviation: np.ndarray
@@ -226,17 +226,14 @@ def evaluate_tracking(
     reference = rows[0][2]
     tests = []
     for i, (measured, deviation, sensed_contour, true) in enumerate(rows):
-        if i == 0:
-            difference = sensed = None
-        else:
-            change = sensed_contour - reference
-            difference = float(np.mean(np.abs(change)) * 1e3)
-            sensed = measured - change
+        change = sensed_contour - reference
+        difference = None if i == 0 else float(np.mean(np.abs(change)) * 1e3)
+        sensed = measured - change
         tests.append(
             TrackingTest(
                 measured_mm=float(np.mean(np.abs(measured)) * 1e3),
                 contour_difference_mm=difference,
-                sensed_total_mm=None if sensed is None else float(np.mean(np.abs(sensed)) * 1e3),
+                sensed_total_mm=float(np.mean(np.abs(sensed)) * 1e3),
                 true_mm=None if true is None else float(np.mean(np.abs(true)) * 1e3),
                 measured=measured,
                 deviation=deviation,

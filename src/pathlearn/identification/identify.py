@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from .._validation import as_count, as_signal, as_stride, check_dt
@@ -111,7 +113,9 @@ def identify(u, y, *, dt, period=None, n_g=None, n_t=None, max_n_t=10, max_n_g=2
     Returns
     -------
     JointModels
-        With ``noise_std`` the residual standard deviation of each joint's fit, rad.
+        With ``noise_std`` the residual standard deviation of each joint's fit, rad. A
+        ``UserWarning`` says which joints chose the largest ``n_g`` searched (a truncated impulse
+        response makes learning slowly diverge; see the paper's section 2.1).
 
     Raises
     ------
@@ -143,4 +147,11 @@ def identify(u, y, *, dt, period=None, n_g=None, n_t=None, max_n_t=10, max_n_g=2
         )
     fits = [_fit_joint(ud[:, j], yd[:, j], n_t_cands, n_g_cands, j) for j in range(u.shape[1])]
     n_ts, gs, g0s, sigmas, selections = zip(*fits)
+    truncated = [j for j, sel in enumerate(selections) if sel.at_bound]
+    if truncated:
+        warnings.warn(
+            f"identify: joints {truncated} chose n_g = {max(n_g_cands)}, the top of the search: their impulse responses may "
+            f"be truncated; identify at a longer period or with a larger max_n_g",
+            stacklevel=2,
+        )
     return JointModels(dt=stride * dt, command_dt=dt, n_t=n_ts, g=gs, g0=np.array(g0s), noise_std=np.array(sigmas), selection=selections)

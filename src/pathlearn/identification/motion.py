@@ -73,7 +73,7 @@ def training_motion(robot, *, n_samples=200, period=None, amplitude=None, q0=Non
 
     Returns
     -------
-    (n_samples * period / robot.dt, n_joints) rad at ``robot.dt``; it passes ``robot.limits.check``.
+    ((n_samples - 1) * period / robot.dt + 1, n_joints) rad at ``robot.dt``; it passes ``robot.limits.check``.
 
     Raises
     ------

@@ -15,6 +15,8 @@ import numpy as np
 from .._validation import as_signal, as_vector, readonly
 from ..errors import LimitError, ShapeError
 
+#: |sin q5| below which the wrist counts as singular and joint 4 keeps its reference value.
+_WRIST_SINGULAR = 1e-6
 #: alpha column of the arm layout the analytic inverse supports (PUMA / Manutec / KUKA style).
 _SPHERICAL_WRIST_ALPHA = np.radians([-90.0, 0.0, -90.0, 90.0, -90.0, 0.0])
 
@@ -212,10 +214,11 @@ class Kinematics:
         T3 = self.frames(np.column_stack([q[:, :3], np.zeros((n, 3))]))[:, 3]
         # R36 = R03^T R06 = Rz(q4) Ry(-q5) Rz(q6) for this wrist layout
         R36 = np.einsum("nji,njk->nik", T3[:, :3, :3], R)  # the tool is not rotated against the flange
-        c5 = np.clip(R36[:, 2, 2], -1.0, 1.0)
-        s5 = s_wr * np.sqrt(np.maximum(0.0, 1.0 - c5**2))
+        c5 = R36[:, 2, 2]
+        # |sin q5| from the off-diagonal terms: sqrt(1 - c5²) cannot resolve it below 1e-8
+        s5 = s_wr * np.hypot(R36[:, 0, 2], R36[:, 1, 2])
         q[:, 4] = np.arctan2(s5, c5)
-        singular = np.abs(s5) < 1e-9
+        singular = np.abs(s5) < _WRIST_SINGULAR
         safe = np.where(singular, 1.0, s5)
         q[:, 3] = np.arctan2(-R36[:, 1, 2] / safe, -R36[:, 0, 2] / safe)
         q[:, 5] = np.arctan2(-R36[:, 2, 1] / safe, R36[:, 2, 0] / safe)

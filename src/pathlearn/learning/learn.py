@@ -112,6 +112,8 @@ def learn_path(
     n = robot.n_joints
     if model.n_joints != n:
         raise ShapeError(f"model: expected a model of {n} joints like the robot, got {model.n_joints}")
+    if abs(model.command_dt - robot.dt) > 1e-9 * robot.dt:
+        raise ValueError(f"model: identified from commands every {model.command_dt} s, but robot.dt is {robot.dt} s")
     stride = as_stride("model.dt", model.dt, robot.dt)
     minimum = (max(model.n_t) + 1) * stride + 1
     q_des = robot.limits.check(as_signal("q_des", q_des, n_joints=n, min_samples=minimum), robot.dt, name="q_des")

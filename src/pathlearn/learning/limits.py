@@ -114,8 +114,8 @@ def within_limits(nominal, commands, limits: JointLimits, dt: float, *, max_devi
     Returns
     -------
     commands : (N, n_joints) rad, passing ``limits.check``; equal to the input where nothing
-        needed changing
-    notes : tuple of str, what was clamped or reduced (empty if nothing)
+        needed changing, and ``nominal`` on a joint whose correction cannot be made to fit at all
+    notes : tuple of str, what was clamped, reduced or dropped (empty if nothing)
 
     Raises
     ------

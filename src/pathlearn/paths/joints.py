@@ -41,11 +41,11 @@ def to_joints(path: Path, kinematics: Kinematics, q0=None, *, limits: JointLimit
     q = kinematics.inverse(path.position, path.rotation, branch=branch, q_ref=first[0], name="path")
     q = np.unwrap(q, axis=0)
     q += first[0] - q[0]
-    kinematics.check_range(q, name="path")
     step = np.abs(np.diff(q, axis=0))
     if step.size and step.max() > 0.5:
         k, j = np.argwhere(step > 0.5)[0]
         raise LimitError(f"path: joint {j} jumps by {step[k, j]:.3f} rad from sample {k} to {k + 1} (the path passes near a singularity)")
+    kinematics.check_range(q, name="path")
     if limits is not None:
         limits.check(q, path.dt, name="path")
     return q

@@ -56,6 +56,7 @@ class Path:
             R = np.broadcast_to(orientation_matrix(R), (p.shape[0], 3, 3))
         if R.shape != (p.shape[0], 3, 3):
             raise ShapeError(f"rotation: expected shape ({p.shape[0]}, 3, 3) or (3, 3), got {R.shape}")
+        as_signal("rotation", R.reshape(p.shape[0], 9))  # NaN/inf, naming the sample
         object.__setattr__(self, "position", readonly(p))
         object.__setattr__(self, "rotation", readonly(R))
 

@@ -171,7 +171,10 @@ def write_markdown(demo: DemoResult, figures: dict[str, str], out: Path) -> Path
         "The gripper tracks a known circular contour with small fixed irregularities in contact; the "
         "sensor's deflection (2.5 N/mm, 0.5 N m/mm) tells where the arm really is. Tests 1-5 use the "
         "feedforward with the force terms of eq. (5), tests 6-7 the original controller; the last column "
-        "is the simulator's true radial error, which the paper could not measure.",
+        "is the simulator's true radial error, which the paper could not measure. The simulated robot "
+        "repeats its motion exactly; what differs between two runs of the same commands is measurement "
+        "noise (encoders and sensor), so the contour difference of test 2 is a noise level, not the "
+        "pose repeatability the paper's 0.048 mm includes.",
         "",
         "```",
         format_table3(r["table3"]),
