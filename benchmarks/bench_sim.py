@@ -15,6 +15,16 @@ import numpy as np
 import pathlearn as pl
 
 
+def _timings(run, repeats: int) -> np.ndarray:
+    """(repeats,) s, wall time of each call of ``run()``."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return np.array(times)
+
+
 def main(duration: float = 10.0, repeats: int = 5) -> None:
     t0 = time.perf_counter()
     robot = pl.sim.ManutecR3()
@@ -24,12 +34,8 @@ def main(duration: float = 10.0, repeats: int = 5) -> None:
     t = np.arange(int(round(duration / robot.dt)) + 1) * robot.dt
     phase = np.linspace(0.0, np.pi, 6)
     commands = robot.home + 0.3 * np.sin(2 * np.pi * 0.3 * t[:, None] + phase) * (1 - np.cos(2 * np.pi * t[:, None] / duration)) / 2
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        robot.execute(commands)
-        times.append(time.perf_counter() - start)
-    best = min(times)
+    times = _timings(lambda: robot.execute(commands), repeats)
+    best = times.min()
     steps = (len(t) - 1) * robot.parameters.servo_substeps
     print(f"warm-up (JIT compile or cache load): {warm_up:.2f} s")
     print(f"{duration:g} s six-axis run, {steps} servo steps: best {best * 1e3:.1f} ms, median {np.median(times) * 1e3:.1f} ms")
@@ -44,12 +50,7 @@ def main(duration: float = 10.0, repeats: int = 5) -> None:
     span = (len(q_des) - 1) * robot.dt
     steps = (len(q_des) - 1) * robot.parameters.servo_substeps
     for label, r in (("without contact", robot), ("with contact", touching)):
-        times = []
-        for _ in range(repeats):
-            start = time.perf_counter()
-            r.execute(q_des)
-            times.append(time.perf_counter() - start)
-        best = min(times)
+        best = _timings(lambda r=r: r.execute(q_des), repeats).min()
         print(f"{span:.2f} s contour tracking at 100 mm/s {label}: best {best * 1e3:.1f} ms, real-time factor {span / best:.0f}x ({best / steps * 1e6:.2f} us per servo step)")
 
 

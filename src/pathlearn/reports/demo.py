@@ -38,7 +38,7 @@ class DemoResult:
     table1_learning: object
     training_q_des: np.ndarray
     training_run: object
-    table2_runs: list = field(default_factory=list)  # (row dict, q_des, run without, run with)
+    table2_errors: list = field(default_factory=list)  # (row dict, q_des, PathErrors without, with feedforward)
     table3: Table3Result | None = None
 
 
@@ -90,7 +90,7 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
         table1[column], table1_true[column] = enc.table(), true.table()
 
     stage("", 5, n_stages, "Table 2: every path without and with the feedforward", progress)
-    table2, table2_true, table2_runs = [], [], []
+    table2, table2_true, table2_errors = [], [], []
     for name, (_, _, speeds) in ex.TABLE2_PATHS.items():
         for speed in speeds:
             _, q = ex.joint_path(robot, name, speed)
@@ -99,7 +99,7 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
             row = {"path": name, "speed_mm_s": speed}
             table2.append({**row, "without_mm": e0.table()["pose_mm"], "feedforward_mm": e1.table()["pose_mm"]})
             table2_true.append({**row, "without_mm": t0.table()["pose_mm"], "feedforward_mm": t1.table()["pose_mm"]})
-            table2_runs.append((table2[-1], q, without, with_ff))
+            table2_errors.append((table2[-1], q, e0, e1))
 
     stage("", 6, n_stages, "Table 3: contour tracking in contact, verified with the compliant sensor", progress)
     table3 = run_table3(model, parameters=robot.parameters, seed=seed, quick=quick, progress=progress)
@@ -138,7 +138,7 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
         table1_learning=learned1,
         training_q_des=q_train,
         training_run=learned_train.runs[0],
-        table2_runs=table2_runs,
+        table2_errors=table2_errors,
         table3=table3,
     )
 

@@ -19,8 +19,15 @@ def _axes(ax, size=(6.5, 4.8)):
     return ax
 
 
-def _title(ax, text):
-    ax.set_title(text, fontsize="medium", wrap=True)
+def _finish(ax, xlabel: str, ylabel: str, title: str, *, grid: str | None = "both"):
+    """Labels, a light grid on ``grid`` ticks (None: none), the legend and the title."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if grid is not None:
+        ax.grid(True, which=grid, alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(title, fontsize="medium", wrap=True)
+    return ax
 
 
 def plot_projection(kinematics, q_des, curves: dict, *, ax=None, title=None):
@@ -34,12 +41,8 @@ def plot_projection(kinematics, q_des, curves: dict, *, ax=None, title=None):
     for label, q in curves.items():
         pa = kinematics.position(q) * 1e3
         ax.plot(pa[:, 0], pa[:, 1], lw=1.0, label=label)
-    ax.set_xlabel("x [mm]")
-    ax.set_ylabel("y [mm]")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(loc="best", fontsize="small")
-    _title(ax, title or "Projection of commanded and actual path to the xy-plane")
-    return ax
+    return _finish(ax, "x [mm]", "y [mm]", title or "Projection of commanded and actual path to the xy-plane", grid=None)
 
 
 def plot_error_along_path(errors: dict, dt: float, *, ax=None, title=None, log=True):
@@ -50,12 +53,7 @@ def plot_error_along_path(errors: dict, dt: float, *, ax=None, title=None, log=T
         ax.plot(t, np.maximum(err.pose * 1e3, 1e-4), lw=1.0, label=label)
     if log:
         ax.set_yscale("log")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("positional (pose) error [mm]")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="best", fontsize="small")
-    _title(ax, title or "Positional error along the path")
-    return ax
+    return _finish(ax, "time [s]", "positional (pose) error [mm]", title or "Positional error along the path")
 
 
 def plot_learning_curve(iterations, series: dict, *, ax=None, title=None):
@@ -63,12 +61,7 @@ def plot_learning_curve(iterations, series: dict, *, ax=None, title=None):
     ax = _axes(ax)
     for label, values in series.items():
         ax.semilogy(iterations, values, "o-", ms=3, label=label)
-    ax.set_xlabel("iteration")
-    ax.set_ylabel("mean error [mm]")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="best", fontsize="small")
-    _title(ax, title or "Path-specific learning: error against iteration")
-    return ax
+    return _finish(ax, "iteration", "mean error [mm]", title or "Path-specific learning: error against iteration")
 
 
 def plot_table2(rows: list[dict], paper: list[dict] | None = None, *, ax=None, title=None):
@@ -80,16 +73,13 @@ def plot_table2(rows: list[dict], paper: list[dict] | None = None, *, ax=None, t
     ax.bar(x + 0.2, [r["feedforward_mm"] for r in rows], 0.4, label="with feedforward")
     if paper:
         ref = {(r["path"], r["speed_mm_s"]): r for r in paper}
-        for key, dx, marker in (("without_mm", -0.2, "k_"), ("feedforward_mm", 0.2, "k_")):
+        for key, dx in (("without_mm", -0.2), ("feedforward_mm", 0.2)):
             vals = [ref.get((r["path"], r["speed_mm_s"]), {}).get(key, np.nan) for r in rows]
-            ax.plot(x + dx, vals, marker, ms=18, mew=2, label="paper" if dx < 0 else None)
+            ax.plot(x + dx, vals, "k_", ms=18, mew=2, label="paper" if dx < 0 else None)
     ax.set_yscale("log")
     ax.set_xticks(x, labels, rotation=60, ha="right", fontsize="x-small")
-    ax.set_ylabel("mean cartesian pose error [mm]")
     ax.grid(True, axis="y", which="both", alpha=0.3)
-    ax.legend(loc="best", fontsize="small")
-    _title(ax, title or "Table 2: pose error without and with the learned feedforward")
-    return ax
+    return _finish(ax, "", "mean cartesian pose error [mm]", title or "Table 2: pose error without and with the learned feedforward", grid=None)
 
 
 def plot_figure7(angle, curves: dict, *, ax=None, title=None):
@@ -98,12 +88,8 @@ def plot_figure7(angle, curves: dict, *, ax=None, title=None):
     ax = _axes(ax)
     for label, values in curves.items():
         ax.plot(np.degrees(angle), values, lw=1.0, label=label)
-    ax.set_xlabel("contour angle [deg]")
-    ax.set_ylabel("sensed minus measured radial position [mm]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize="small")
-    _title(ax, title or "Difference between sensed and measured radial position")
-    return ax
+    return _finish(ax, "contour angle [deg]", "sensed minus measured radial position [mm]",
+                   title or "Difference between sensed and measured radial position", grid="major")
 
 
 def save(ax, path) -> None:

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import metrics
 from . import experiments as ex
 from . import plots
 from .demo import DemoResult
@@ -33,10 +32,9 @@ def write_figures(demo: DemoResult, out: Path) -> dict[str, str]:
     plots.save(ax, out / "fig2_projection.png")
     files["projection"] = "fig2_projection.png"
 
-    learned = demo.table1_learning
-    q1 = demo.table1_q_des
-    errors = {label: metrics.path_errors(kin, q1, learned.runs[i].measured)
-              for i, label in ((0, "before learning"), (1, "after 1st iteration"), (2, "after 2nd iteration")) if i < len(learned.runs)}
+    history = demo.table1_learning.history  # each execution's Cartesian errors, from the encoders
+    errors = {label: history[i].cartesian
+              for i, label in ((0, "before learning"), (1, "after 1st iteration"), (2, "after 2nd iteration")) if i < len(history)}
     ax = plots.plot_error_along_path(errors, dt, title="Figure 5 analogue: error along Table 1's circle")
     plots.save(ax, out / "fig5_error_along_circle.png")
     files["error_along_path"] = "fig5_error_along_circle.png"
@@ -51,11 +49,9 @@ def write_figures(demo: DemoResult, out: Path) -> dict[str, str]:
     plots.save(ax, out / "table2_feedforward.png")
     files["table2"] = "table2_feedforward.png"
 
-    fig, axes = plots.grid(len(demo.table2_runs))
-    for ax, (row, q, without, with_ff) in zip(axes, demo.table2_runs):
-        plots.plot_error_along_path(
-            {"without": metrics.path_errors(kin, q, without.measured), "feedforward": metrics.path_errors(kin, q, with_ff.measured)},
-            dt, ax=ax, title=f"{row['path']}, {row['speed_mm_s']} mm/s")
+    _, axes = plots.grid(len(demo.table2_errors))
+    for ax, (row, _, without, with_ff) in zip(axes, demo.table2_errors):
+        plots.plot_error_along_path({"without": without, "feedforward": with_ff}, dt, ax=ax, title=f"{row['path']}, {row['speed_mm_s']} mm/s")
     plots.save(axes[0], out / "table2_error_along_paths.png")
     files["table2_paths"] = "table2_error_along_paths.png"
     t3 = demo.table3
@@ -74,9 +70,8 @@ def _force_terms_table(force_terms: dict) -> str:
     return "\n".join(lines)
 
 
-def _diagnosis(kinematics, q_des, run) -> str:
-    """Which joint, which part of the path and which effect carry the error of ``run``."""
-    err = metrics.path_errors(kinematics, q_des, run.measured)
+def _diagnosis(kinematics, q_des, err) -> str:
+    """Which joint, which part of the path and which effect carry the errors ``err`` (PathErrors)."""
     joint = int(np.argmax(err.joint_mean))
     quarters = np.array_split(np.arange(err.pose.size), 4)
     worst = max(quarters, key=lambda idx: err.pose[idx].mean())
@@ -115,7 +110,7 @@ def _shortfalls(demo: DemoResult) -> list[str]:
                     f"Table 1, {column}: {key} {ours[key]:.3f} > paper {paper[key]:.3f}; largest joint error "
                     f"{worst.replace('_mrad', '')} at {joints[worst]:.3f} mrad."
                 )
-    for (ours, q, _, with_ff), paper in zip(demo.table2_runs, PAPER["table2"]):
+    for (ours, q, _, with_ff), paper in zip(demo.table2_errors, PAPER["table2"]):
         if ours["feedforward_mm"] > paper["feedforward_mm"]:
             notes.append(
                 f"Table 2, {ours['path']} at {ours['speed_mm_s']} mm/s: {ours['feedforward_mm']:.3f} mm > paper "

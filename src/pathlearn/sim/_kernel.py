@@ -319,11 +319,18 @@ def cholesky_solve_into(L, b, x):
 
 
 @njit(cache=True)
+def _workspace_at(chain, q):
+    """A new :class:`Workspace` holding the kinematics of the chain at ``q`` (n,) rad."""
+    kin = new_workspace(q.shape[0])
+    kinematics_into(chain, q, kin)
+    return kin
+
+
+@njit(cache=True)
 def mass_matrix(chain, q):
     """(n, n) kg m², joint-space mass matrix at ``q`` (n,) rad, armature included."""
     n = q.shape[0]
-    kin = new_workspace(n)
-    kinematics_into(chain, q, kin)
+    kin = _workspace_at(chain, q)
     M = np.empty((n, n))
     mass_matrix_into(chain, kin, M)
     return M
@@ -333,8 +340,7 @@ def mass_matrix(chain, q):
 def bias_forces(chain, q, qd):
     """(n,) N m, ``C(q, qd) qd + g(q)`` at ``q`` (n,) rad, ``qd`` (n,) rad/s: the torques of zero acceleration."""
     n = q.shape[0]
-    kin = new_workspace(n)
-    kinematics_into(chain, q, kin)
+    kin = _workspace_at(chain, q)
     tau = np.empty(n)
     inverse_dynamics_into(chain, kin, qd, np.zeros(n), tau)
     return tau
@@ -344,8 +350,7 @@ def bias_forces(chain, q, qd):
 def forward_dynamics(chain, q, qd, tau):
     """(n,) rad/s², joint accelerations under joint torques ``tau`` (n,) N m."""
     n = q.shape[0]
-    kin = new_workspace(n)
-    kinematics_into(chain, q, kin)
+    kin = _workspace_at(chain, q)
     M = np.empty((n, n))
     mass_matrix_into(chain, kin, M)
     rhs = np.empty(n)
@@ -492,8 +497,7 @@ def contact_torques_into(contact, kin, qd, tau, work):
 def contact_torques(chain, contact, q, qd):
     """Joint torques (n,) N m of the contact at ``q`` (n,) rad, ``qd`` (n,) rad/s, and the force (3,) N."""
     n = q.shape[0]
-    kin = new_workspace(n)
-    kinematics_into(chain, q, kin)
+    kin = _workspace_at(chain, q)
     tau = np.empty(n)
     work = np.empty((5, 3))
     contact_torques_into(contact, kin, qd, tau, work)
