@@ -581,6 +581,18 @@ def _friction_impulse(v_free, inv_inertia, h, rv0, peak):
 
 
 @njit(cache=True)
+def _static_torques_into(chain, contact, q, kin, g, tau_contact, work):
+    """Joint torques (n,) N m that hold the arm at rest at ``q`` (n,) rad: gravity minus the contact's."""
+    zero = np.zeros(q.shape[0])
+    kinematics_into(chain, q, kin)
+    inverse_dynamics_into(chain, kin, zero, zero, g)
+    if contact.active:
+        contact_torques_into(contact, kin, zero, tau_contact, work)
+        for j in range(q.shape[0]):
+            g[j] -= tau_contact[j]
+
+
+@njit(cache=True)
 def equilibrium(chain, drives, servo, contact, u0):
     """Static equilibrium at command ``u0`` (n,) rad.
 
@@ -601,17 +613,11 @@ def equilibrium(chain, drives, servo, contact, u0):
         motor[j] = _quantize(drives.ratio[j] * u0[j], servo.count[j])
     q = motor / drives.ratio
     kin = new_workspace(n)
-    zero = np.zeros(n)
     g = np.empty(n)
     tau_contact = np.zeros(n)
     work = np.empty((5, 3))
     for _ in range(100):
-        kinematics_into(chain, q, kin)
-        inverse_dynamics_into(chain, kin, zero, zero, g)
-        if contact.active:
-            contact_torques_into(contact, kin, zero, tau_contact, work)
-            for j in range(n):
-                g[j] -= tau_contact[j]
+        _static_torques_into(chain, contact, q, kin, g, tau_contact, work)
         change = 0.0
         for j in range(ne):
             new = (motor[j] - g[j] / (drives.ratio[j] * drives.stiffness[j])) / drives.ratio[j]
@@ -619,12 +625,7 @@ def equilibrium(chain, drives, servo, contact, u0):
             q[j] = new
         if change <= 1e-15:
             break
-    kinematics_into(chain, q, kin)
-    inverse_dynamics_into(chain, kin, zero, zero, g)
-    if contact.active:
-        contact_torques_into(contact, kin, zero, tau_contact, work)
-        for j in range(n):
-            g[j] -= tau_contact[j]
+    _static_torques_into(chain, contact, q, kin, g, tau_contact, work)
     hold = g / (drives.ratio * drives.torque_constant)
     return q, motor[:ne].copy(), hold
 
