@@ -34,7 +34,6 @@ class DemoResult:
     results: dict
     kinematics: object
     dt: float
-    table1_q_des: np.ndarray
     table1_learning: object
     training_q_des: np.ndarray
     training_run: object
@@ -134,7 +133,6 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
         results=results,
         kinematics=kin,
         dt=robot.dt,
-        table1_q_des=q1,
         table1_learning=learned1,
         training_q_des=q_train,
         training_run=learned_train.runs[0],
