@@ -13,7 +13,7 @@ def test_as_signal_copies_and_checks():
     assert as_signal("u", arr) is not arr
     with pytest.raises(ShapeError, match="u: expected at least 5 samples"):
         as_signal("u", arr, min_samples=5)
-    with pytest.raises(ShapeError, match="u: expected a numeric array"):
+    with pytest.raises(ShapeError, match=r"u: expected an array \(n_samples, n_joints\) of real numbers"):
         as_signal("u", [["a", None]])
 
 

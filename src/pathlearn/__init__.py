@@ -10,12 +10,12 @@ simulator until it is needed.
 
 from importlib import import_module
 
-from .errors import ExcitationError, LimitError, NonFiniteError, NotFittedError, ShapeError
-from .interfaces import JointLimits, PositionControlledRobot, Run
+from .errors import ExcitationError, FormatError, LimitError, NonFiniteError, NotFittedError, PeriodError, ShapeError
+from .interfaces import JointLimits, PositionControlledRobot, Run, TimeSeries
 
 __version__ = "0.1.0"
 
-_SUBMODULES = {"sim", "paths", "metrics", "kinematics", "reports", "contact"}
+_SUBMODULES = {"sim", "paths", "metrics", "kinematics", "reports", "contact", "identification", "learning", "feedforward"}
 _LAZY = {
     "training_motion": "identification",
     "identify": "identification",
@@ -27,13 +27,16 @@ _LAZY = {
 
 __all__ = [
     "ExcitationError",
+    "FormatError",
     "JointLimits",
     "LimitError",
     "NonFiniteError",
     "NotFittedError",
+    "PeriodError",
     "PositionControlledRobot",
     "Run",
     "ShapeError",
+    "TimeSeries",
     *sorted(_SUBMODULES),
     *sorted(_LAZY),
 ]

@@ -8,7 +8,37 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import NonFiniteError, ShapeError
+from .errors import NonFiniteError, PeriodError, ShapeError
+
+#: Largest number of samples any series or path may have (about 2.2 hours at 1 ms, 22 hours at
+#: 8 ms; 48 MB per joint column of float64): a request for more is refused before allocating.
+MAX_SAMPLES = 10_000_000
+
+
+def check_samples(name: str, n_samples: int, *, what: str = "samples") -> int:
+    """Return ``n_samples`` if it is at most :data:`MAX_SAMPLES`, else raise ``ValueError``."""
+    if n_samples > MAX_SAMPLES:
+        raise ValueError(f"{name}: would need {n_samples:.3g} {what}, more than the maximum {MAX_SAMPLES:.0e} (pathlearn._validation.MAX_SAMPLES)")
+    return int(n_samples)
+
+
+def _numeric(name: str, value, expected: str) -> np.ndarray:
+    """``value`` as a fresh float64 array; refuses strings, bools, complex and object values."""
+    kind = getattr(getattr(value, "dtype", None), "kind", None)
+    if isinstance(value, (str, bytes, bool, np.bool_)) or kind in ("b", "c", "U", "S", "O", "M", "m", "V"):
+        what = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes", "O": "Python objects", "M": "dates", "m": "time deltas", "V": "records"}
+        got = what.get(kind, type(value).__name__)
+        raise ShapeError(f"{name}: expected {expected} of real numbers, got {got}")
+    try:
+        with np.errstate(all="ignore"):
+            arr = np.array(value, dtype=np.float64, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(f"{name}: expected {expected} of real numbers, got {type(value).__name__}") from exc
+    if not isinstance(value, np.ndarray):
+        probe = np.asarray(value)
+        if probe.dtype.kind in ("b", "c", "U", "S", "O"):
+            raise ShapeError(f"{name}: expected {expected} of real numbers, got an array of {probe.dtype}")
+    return arr
 
 
 def _first_bad(mask: np.ndarray) -> tuple[int, ...]:
@@ -27,10 +57,7 @@ def as_signal(
     Raises ``ShapeError`` for the wrong ndim, joint count or too few samples and
     ``NonFiniteError`` naming the first NaN/inf sample and joint.
     """
-    try:
-        arr = np.array(value, dtype=np.float64, copy=True)
-    except (TypeError, ValueError) as exc:
-        raise ShapeError(f"{name}: expected a numeric array of shape (n_samples, n_joints), got {type(value).__name__}") from exc
+    arr = _numeric(name, value, "an array (n_samples, n_joints)")
     if arr.ndim != 2:
         expected = f"(n_samples, {n_joints})" if n_joints is not None else "(n_samples, n_joints)"
         raise ShapeError(f"{name}: expected a 2-D array of shape {expected}, got shape {arr.shape}")
@@ -50,10 +77,7 @@ def as_vector(name: str, value, *, size: int | None = None) -> np.ndarray:
 
     A scalar is broadcast to ``size`` when ``size`` is given.
     """
-    try:
-        arr = np.array(value, dtype=np.float64, copy=True)
-    except (TypeError, ValueError) as exc:
-        raise ShapeError(f"{name}: expected a numeric vector, got {type(value).__name__}") from exc
+    arr = _numeric(name, value, "a vector")
     if arr.ndim == 0 and size is not None:
         arr = np.full(size, float(arr))
     if arr.ndim != 1:
@@ -69,6 +93,8 @@ def as_vector(name: str, value, *, size: int | None = None) -> np.ndarray:
 
 def as_positive(name: str, value, *, allow_zero: bool = False) -> float:
     """Return ``value`` as a finite float that is > 0 (or >= 0 with ``allow_zero``)."""
+    if isinstance(value, (str, bytes, bool, np.bool_, complex, np.complexfloating)):
+        raise ValueError(f"{name}: expected a real number, got {value!r} ({type(value).__name__})")
     try:
         x = float(value)
     except (TypeError, ValueError) as exc:
@@ -93,6 +119,33 @@ def check_dt(name: str, dt, *, expected: float | None = None, rtol: float = 1e-9
     if expected is not None and abs(dt - expected) > rtol * expected:
         raise ValueError(f"{name}: expected a sample period of {expected} s, got {dt} s")
     return dt
+
+
+def as_seed(name: str, value) -> int:
+    """Return a seed for ``numpy.random.default_rng``: an int >= 0 (bools and strings refused)."""
+    integral = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+    if not integral or int(value) < 0:
+        raise ValueError(f"{name}: expected a seed, an integer >= 0, got {value!r}")
+    return int(value)
+
+
+def check_period(name: str, value, dt: float, *, owner: str) -> None:
+    """Raise ``PeriodError`` if ``value`` carries a period (a ``TimeSeries``) other than ``dt`` (s).
+
+    ``owner`` says whose period ``dt`` is, e.g. ``"robot.dt"``. A bare array passes (it is taken
+    at ``dt``).
+    """
+    carried = getattr(value, "dt", None) if isinstance(value, np.ndarray) else None
+    if carried is not None and abs(carried - dt) > 1e-9 * dt:
+        raise PeriodError(
+            f"{name}: sampled every {carried:g} s, but {owner} is {dt:g} s; resample it explicitly "
+            f"(pathlearn.paths.resample) or pass a series at {dt:g} s"
+        )
+
+
+def carried_period(value) -> float | None:
+    """The period (s) an input carries (``TimeSeries.dt``), or None for a bare array."""
+    return getattr(value, "dt", None) if isinstance(value, np.ndarray) else None
 
 
 def readonly(arr: np.ndarray) -> np.ndarray:

@@ -19,3 +19,11 @@ class ExcitationError(ValueError):
 
 class NotFittedError(RuntimeError):
     """A learned object is used before ``fit`` was called."""
+
+
+class PeriodError(ValueError):
+    """A series sampled at one period is given where another period is expected."""
+
+
+class FormatError(ValueError):
+    """A file (model, filter, robot description, log) is not what its loader expects."""
