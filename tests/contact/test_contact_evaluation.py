@@ -155,7 +155,7 @@ def test_bad_runs_raise_clear_errors(contact, simulated, r3_kinematics):
     half = pl.Run(dt=0.008, command=runs[1].command[:300], measured=runs[1].measured[:300], wrench=runs[1].wrench[:300])
     with pytest.raises(ValueError, match=r"runs\[0\]: expected a run around the whole contour, but no sample lies between"):
         pl.contact.evaluate_tracking([half], r3_kinematics, contact)
-    with pytest.raises(TypeError, match=r"runs\[0\]: expected a pathlearn.Run, got ndarray"):
+    with pytest.raises(TypeError, match=r"runs\[0\]: expected a pathlearn.Run, got TimeSeries"):
         pl.contact.evaluate_tracking([runs[0].measured], r3_kinematics, contact)
     with pytest.raises(ValueError, match="cutoff: expected a frequency below the Nyquist frequency 62.5 Hz"):
         pl.contact.evaluate_tracking(runs, r3_kinematics, contact, cutoff=70.0)

@@ -26,7 +26,7 @@ from numba import njit
 from .._validation import as_count, as_positive, as_signal, as_vector, check_dt, readonly
 from ..errors import NotFittedError, ShapeError
 from ..identification import JointModels
-from ..identification.kalman import estimate
+from ..estimation import estimate
 
 __all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION"]
 

@@ -8,7 +8,7 @@ import numpy as np
 
 from .._validation import as_count, as_signal, as_stride, check_dt
 from ..errors import ExcitationError, ShapeError
-from .kalman import LS_FLOOR, estimate
+from ..estimation import LS_FLOOR, estimate
 from .model import JointModels, Selection
 
 __all__ = ["identify", "MAX_CONDITION"]
@@ -88,7 +88,7 @@ def identify(u, y, *, dt, period=None, n_g=None, n_t=None, max_n_t=10, max_n_g=2
     """Identify per joint the dead time, impulse response and bias of eq. (1).
 
     ``y(k + n_t + 1) = g0 + sum_{i=1}^{n_g} g_i u(k - i + 1)`` is estimated with the recursive
-    Kalman filter of :mod:`pathlearn.identification.kalman` (parameters as slow random walks, the
+    Kalman filter of :mod:`pathlearn.estimation` (parameters as slow random walks, the
     bias ``g0`` faster; the measurement noise is the residual level of a least-squares pass).
     Orders not given are chosen per joint by the Bayesian information criterion over all
     ``0 <= n_t <= max_n_t`` and ``1 <= n_g <= max_n_g``, every candidate fitted to the same

@@ -10,8 +10,16 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from .._validation import as_signal, as_vector, check_dt, readonly
+from .._validation import as_signal, as_vector, check_dt, check_period, readonly
 from ..errors import LimitError, ShapeError
+from .series import TimeSeries
+
+
+def _readonly_series(arr: np.ndarray, dt: float) -> TimeSeries:
+    """A read-only copy of ``arr`` carrying the period ``dt`` (s)."""
+    out = TimeSeries(readonly(arr), dt)
+    out.setflags(write=False)
+    return out
 
 
 @dataclass(frozen=True)
@@ -54,19 +62,23 @@ class JointLimits:
 
         Parameters
         ----------
-        commands : (n_samples, n_joints) rad, one row every ``dt`` seconds
+        commands : (n_samples, n_joints) rad, one row every ``dt`` seconds (a
+            :class:`~pathlearn.TimeSeries` must carry ``dt``; a bare array is taken at ``dt``)
         dt : float, s
 
         Raises
         ------
         ShapeError, NonFiniteError
             Wrong shape or NaN/inf, naming the sample and joint.
+        PeriodError
+            ``commands`` carry another period than ``dt``.
         LimitError
             A position, speed (first difference) or acceleration (second difference) outside the
             limits, naming the sample, the joint, the value and the limit.
         """
-        u = as_signal(name, commands, n_joints=self.n_joints)
         dt = check_dt("dt", dt)
+        check_period(name, commands, dt, owner="the period checked against (dt)")
+        u = as_signal(name, commands, n_joints=self.n_joints)
         tol = 1e-9
         for bound, sign, word in ((self.position_min, -1.0, "below position_min"), (self.position_max, 1.0, "above position_max")):
             bad = sign * (u - bound) > tol
@@ -105,6 +117,9 @@ class JointLimits:
 class Run:
     """One execution of joint commands, all arrays ``(n_samples, n_joints)`` in rad.
 
+    The arrays are read-only :class:`~pathlearn.TimeSeries` carrying ``dt``, so that whatever
+    is computed from them knows their period; arrays given that carry another period are refused.
+
     Attributes
     ----------
     dt : float, s, command and measurement period
@@ -125,23 +140,26 @@ class Run:
     wrench: np.ndarray | None = None
 
     def __post_init__(self):
-        object.__setattr__(self, "dt", check_dt("dt", self.dt))
+        dt = check_dt("dt", self.dt)
+        object.__setattr__(self, "dt", dt)
+        for name in ("command", "measured", "true", "wrench"):
+            check_period(name, getattr(self, name), dt, owner="the run's dt")
         command = as_signal("command", self.command)
         measured = as_signal("measured", self.measured, n_joints=command.shape[1])
         if measured.shape != command.shape:
             raise ShapeError(f"measured: expected shape {command.shape} like command, got {measured.shape}")
-        object.__setattr__(self, "command", readonly(command))
-        object.__setattr__(self, "measured", readonly(measured))
+        object.__setattr__(self, "command", _readonly_series(command, dt))
+        object.__setattr__(self, "measured", _readonly_series(measured, dt))
         if self.true is not None:
             true = as_signal("true", self.true, n_joints=command.shape[1])
             if true.shape != command.shape:
                 raise ShapeError(f"true: expected shape {command.shape} like command, got {true.shape}")
-            object.__setattr__(self, "true", readonly(true))
+            object.__setattr__(self, "true", _readonly_series(true, dt))
         if self.wrench is not None:
             wrench = as_signal("wrench", self.wrench)
             if wrench.shape != (command.shape[0], 6):
                 raise ShapeError(f"wrench: expected shape ({command.shape[0]}, 6) (force N, torque N m per sample), got {wrench.shape}")
-            object.__setattr__(self, "wrench", readonly(wrench))
+            object.__setattr__(self, "wrench", _readonly_series(wrench, dt))
 
     @property
     def n_samples(self) -> int:
@@ -173,7 +191,9 @@ class PositionControlledRobot(Protocol):
 
     ``execute(commands)`` sends ``(n_samples, n_joints)`` rad, one row every ``dt``, starting from
     rest at ``commands[0]``, and returns the :class:`Run`. It raises ``LimitError`` rather than
-    send anything outside ``limits``.
+    send anything outside ``limits`` and ``PeriodError`` for commands that carry another period
+    (a :class:`~pathlearn.TimeSeries`); a bare array is taken at ``dt``. ``limits.check(commands,
+    dt)`` does both checks.
     """
 
     n_joints: int

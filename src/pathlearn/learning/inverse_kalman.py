@@ -32,7 +32,7 @@ from scipy.linalg import cholesky_banded
 
 from .._validation import as_count, as_positive, as_vector, readonly
 from ..errors import ShapeError
-from ..identification.kalman import LS_FLOOR
+from ..estimation import LS_FLOOR
 
 __all__ = ["inverse_kalman", "profile_evidence", "choose_prior", "PriorChoice"]
 

@@ -1,6 +1,6 @@
 import numpy as np
 
-from pathlearn.identification.kalman import estimate, kalman_regression
+from pathlearn.estimation import estimate, kalman_regression
 
 
 def test_recursive_estimate_equals_batch_regularised_least_squares(rng):

@@ -1,4 +1,6 @@
-"""The recursive Kalman filter for linear parameter estimation (sect. 2.1 and 2.3 of the paper).
+"""Shared numerics: the recursive Kalman filter for linear parameter estimation (sect. 2.1 and
+2.3 of the paper), used by identification (eq. 1), the feedforward filter (eq. 4-5) and, through
+``LS_FLOOR``, the learning (eq. 2).
 
 Parameters ``theta`` follow a random walk, each sample is one scalar measurement:
 
