@@ -423,7 +423,7 @@ def test_loads_format_version_1_as_eq4(tmp_path, fitted):
     meta["format_version"] = 7
     with path.open("wb") as fh:
         np.savez(fh, metadata=np.array(json.dumps(meta)), r=fitted.r_, noise_std=fitted.noise_std_)
-    with pytest.raises(ValueError, match="not a pathlearn.Feedforward file of format version 1 or 2"):
+    with pytest.raises(pl.FormatError, match="expected a pathlearn.Feedforward file of format version 1 or 2"):
         Feedforward.load(path)
 
 

@@ -137,7 +137,7 @@ def test_model_arrays_are_read_only(fir_model):
 def test_load_refuses_other_files(tmp_path):
     path = tmp_path / "other.npz"
     np.savez(path, metadata=np.array(json.dumps({"format": "something", "format_version": 1})))
-    with pytest.raises(ValueError, match="not a pathlearn.JointModels file"):
+    with pytest.raises(pl.FormatError, match=r"other.npz: expected a pathlearn.JointModels file of format version 1, got \('something', 1\)"):
         JointModels.load(path)
 
 

@@ -16,13 +16,13 @@ forces are held at their last values.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from numba import njit
 
+from .. import _npzfile
 from .._validation import as_count, as_positive, as_signal, as_vector, check_dt, readonly
 from ..errors import NotFittedError, ShapeError
 from ..identification import JointModels
@@ -454,8 +454,6 @@ class Feedforward:
         """Write the fitted filter to ``path`` (``.npz`` appended if missing): coefficients plus JSON
         metadata (format version, units, periods, dead times, hyper-parameters)."""
         self._check_fitted()
-        path = Path(path)
-        path = path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
         meta = {
             "format": "pathlearn.Feedforward",
             "format_version": FORMAT_VERSION,
@@ -468,22 +466,18 @@ class Feedforward:
             "stride": self.stride_,
             "command_dt": self.command_dt_,
         }
-        with path.open("wb") as fh:
-            np.savez(fh, metadata=np.array(json.dumps(meta)), r=self.r_, r_f=self.r_f_, noise_std=self.noise_std_)
-        return path
+        return _npzfile.write(path, meta, {"r": self.r_, "r_f": self.r_f_, "noise_std": self.noise_std_})
 
     @classmethod
     def load(cls, path) -> Feedforward:
-        """Read a filter written by :meth:`save` (format version 2, or 1: eq. 4); the round trip is exact."""
-        path = Path(path)
-        path = path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
-        with np.load(path, allow_pickle=False) as data:
-            meta = json.loads(str(data["metadata"]))
-            if meta.get("format") != "pathlearn.Feedforward" or meta.get("format_version") not in (1, FORMAT_VERSION):
-                raise ValueError(
-                    f"path: not a pathlearn.Feedforward file of format version 1 or {FORMAT_VERSION}: {meta.get('format')!r} {meta.get('format_version')!r}"
-                )
-            r_f = data["r_f"] if "r_f" in data.files else None
+        """Read a filter written by :meth:`save` (format version 2, or 1: eq. 4); the round trip is exact.
+
+        Raises ``FileNotFoundError`` for a missing file and :class:`~pathlearn.FormatError`
+        (naming the file) for anything wrong in it.
+        """
+        path, meta, data = _npzfile.read(path, "pathlearn.Feedforward", (1, FORMAT_VERSION))
+        with _npzfile.reading(path):
+            r_f = data.get("r_f")
             return cls.from_coefficients(
                 data["r"],
                 r_f,

@@ -6,7 +6,7 @@ import warnings
 
 import numpy as np
 
-from .._validation import as_count, as_signal, as_stride, check_dt
+from .._validation import as_count, as_signal, as_stride, carried_period, check_dt, check_period
 from ..errors import ExcitationError, ShapeError
 from ..estimation import LS_FLOOR, estimate
 from .model import JointModels, Selection
@@ -22,6 +22,9 @@ _TAP_PRIOR_STD = 10.0
 #: Random-walk memories, in multiples of the number of equations: the bias drifts by about its
 #: standard error over the record, the taps by a hundredth of theirs.
 _BIAS_MEMORY, _TAP_MEMORY = 1.0, 100.0
+#: Smallest share of the measured motion's variance (about its mean) that the chosen model must
+#: explain; below it the measurements do not answer the commands (wrong data, wrong joints).
+MIN_EXPLAINED = 0.5
 
 
 def _candidates(name: str, given, maximum: int, minimum: int) -> tuple[int, ...]:
@@ -74,8 +77,15 @@ def _fit_joint(u: np.ndarray, y: np.ndarray, n_t_cands, n_g_cands, joint: int):
             criterion[a, b] = n_eq * np.log(max(rss, rss_floor) / n_eq) + (n_g + 1) * np.log(n_eq)
     selection = Selection(n_t_cands, n_g_cands, criterion, n_eq, condition)
     n_t, n_g = selection.chosen
-
     cols = np.r_[0, 1 + n_t : 1 + n_t + n_g]
+    explained = 1.0 - (rss_outside + float(np.sum((proj - r[:, cols] @ np.linalg.lstsq(r[:, cols], proj, rcond=None)[0]) ** 2))) / float(target @ target)
+    if explained < MIN_EXPLAINED:
+        raise ExcitationError(
+            f"y: joint {joint}: the commands explain only {100 * max(explained, 0.0):.0f} % of the measured motion "
+            f"(expected at least {100 * MIN_EXPLAINED:.0f} %): the measurements do not answer these commands "
+            f"(another joint, another run, or no motion above the noise)"
+        )
+
     prior_var = np.r_[100.0 * np.mean(target**2), np.full(n_g, _TAP_PRIOR_STD**2)]
     memory = n_eq * np.r_[_BIAS_MEMORY, np.full(n_g, _TAP_MEMORY)]
     theta, sigma = estimate(regressors[:, cols], target, prior_var=prior_var, memory=memory)
@@ -84,7 +94,7 @@ def _fit_joint(u: np.ndarray, y: np.ndarray, n_t_cands, n_g_cands, joint: int):
     return n_t, g, g0, sigma, selection
 
 
-def identify(u, y, *, dt, period=None, n_g=None, n_t=None, max_n_t=10, max_n_g=20) -> JointModels:
+def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_n_g=20) -> JointModels:
     """Identify per joint the dead time, impulse response and bias of eq. (1).
 
     ``y(k + n_t + 1) = g0 + sum_{i=1}^{n_g} g_i u(k - i + 1)`` is estimated with the recursive
@@ -100,8 +110,10 @@ def identify(u, y, *, dt, period=None, n_g=None, n_t=None, max_n_t=10, max_n_g=2
         Commands sent, one row every ``dt`` (e.g. :func:`training_motion` executed).
     y : (n_samples, n_joints) rad
         Measured joint positions at the same instants.
-    dt : float, s
-        Sample period of ``u`` and ``y`` (the robot's command period).
+    dt : float, s, optional
+        Sample period of ``u`` and ``y`` (the robot's command period). Default: the period that
+        ``u`` carries (e.g. ``run.command``, a :class:`~pathlearn.TimeSeries`); ``u`` and ``y``
+        carrying another period than ``dt`` is a :class:`~pathlearn.PeriodError`.
     period : float, s, optional
         The model's period, a multiple of ``dt`` (default ``dt``); ``u`` and ``y`` are both
         decimated to it (the paper identifies at 16 ms from 8 ms commands).
@@ -114,8 +126,9 @@ def identify(u, y, *, dt, period=None, n_g=None, n_t=None, max_n_t=10, max_n_g=2
     -------
     JointModels
         With ``noise_std`` the residual standard deviation of each joint's fit, rad. A
-        ``UserWarning`` says which joints chose the largest ``n_g`` searched (a truncated impulse
-        response makes learning slowly diverge; see the paper's section 2.1).
+        ``UserWarning`` says which joints chose the largest ``n_g`` or ``n_t`` searched (a
+        truncated impulse response makes learning slowly diverge, see the paper's section 2.1; a
+        dead time at the top of its range may be longer still).
 
     Raises
     ------
@@ -125,16 +138,23 @@ def identify(u, y, *, dt, period=None, n_g=None, n_t=None, max_n_t=10, max_n_g=2
     NonFiniteError
         NaN or inf in ``u`` or ``y``.
     ExcitationError
-        A joint with constant commands or measurements, or commands whose lags are nearly
-        collinear (a smooth motion without stochastic excitation).
+        A joint with constant commands or measurements, commands whose lags are nearly
+        collinear (a smooth motion without stochastic excitation), or measurements of which the
+        chosen model explains less than ``MIN_EXPLAINED`` (half) of the variance.
     ValueError
         ``dt`` not positive, ``period`` not a multiple of it, orders out of range.
     """
+    if dt is None:
+        dt = carried_period(u) or carried_period(y)
+        if dt is None:
+            raise ValueError("dt: expected the sample period (s) of u and y, got None (u and y carry no period)")
+    dt = check_dt("dt", dt)
+    check_period("u", u, dt, owner="dt")
+    check_period("y", y, dt, owner="dt")
     u = as_signal("u", u)
     y = as_signal("y", y, n_joints=u.shape[1])
     if y.shape[0] != u.shape[0]:
         raise ShapeError(f"y: expected {u.shape[0]} samples like u, got {y.shape[0]}")
-    dt = check_dt("dt", dt)
     stride = as_stride("period", period, dt)
     n_t_cands = _candidates("n_t", n_t, max_n_t, 0)
     n_g_cands = _candidates("n_g", n_g, max_n_g, 1)
@@ -152,6 +172,13 @@ def identify(u, y, *, dt, period=None, n_g=None, n_t=None, max_n_t=10, max_n_g=2
         warnings.warn(
             f"identify: joints {truncated} chose n_g = {max(n_g_cands)}, the top of the search: their impulse responses may "
             f"be truncated; identify at a longer period or with a larger max_n_g",
+            stacklevel=2,
+        )
+    late = [j for j, sel in enumerate(selections) if sel.n_t_at_bound]
+    if late:
+        warnings.warn(
+            f"identify: joints {late} chose n_t = {max(n_t_cands)}, the top of the search: their dead times may be longer; "
+            f"search a larger max_n_t",
             stacklevel=2,
         )
     return JointModels(dt=stride * dt, command_dt=dt, n_t=n_ts, g=gs, g0=np.array(g0s), noise_std=np.array(sigmas), selection=selections)

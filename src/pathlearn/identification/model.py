@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from scipy import signal
 
+from .. import _npzfile
 from .._validation import as_count, as_signal, as_stride, as_vector, check_dt, readonly
 from ..errors import ShapeError
 
@@ -17,11 +17,6 @@ __all__ = ["JointModels", "Selection", "FORMAT_VERSION"]
 #: Version of the saved layout; :meth:`JointModels.load` refuses other versions.
 FORMAT_VERSION = 1
 _UNITS = {"dt": "s", "command_dt": "s", "g": "rad/rad", "g0": "rad", "noise_std": "rad", "n_t": "samples of dt"}
-
-
-def _npz_path(path) -> Path:
-    path = Path(path)
-    return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,6 +61,11 @@ class Selection:
         """True if a searched n_g ended at the top of its range: a longer window may fit better."""
         return len(self.n_g_candidates) > 1 and self.chosen[1] == max(self.n_g_candidates)
 
+    @property
+    def n_t_at_bound(self) -> bool:
+        """True if a searched n_t ended at the top of its range: the dead time may be longer."""
+        return len(self.n_t_candidates) > 1 and self.chosen[0] == max(self.n_t_candidates)
+
     def describe(self) -> str:
         """One line, e.g. ``n_t = 3 (BIC over 0..10), n_g = 7 (BIC over 1..20)``."""
 
@@ -75,7 +75,7 @@ class Selection:
 
         n_t, n_g = self.chosen
         text = f"{part('n_t', n_t, self.n_t_candidates)}, {part('n_g', n_g, self.n_g_candidates)}"
-        return text + (", at the top of the n_g range" if self.at_bound else "")
+        return text + "".join(f", at the top of the {what} range" for what, hit in (("n_t", self.n_t_at_bound), ("n_g", self.at_bound)) if hit)
 
 
 @dataclass(frozen=True, eq=False)
@@ -167,7 +167,6 @@ class JointModels:
     def save(self, path) -> Path:
         """Write the model to ``path`` (``.npz`` appended if missing): arrays plus JSON metadata
         (format version, units, periods, joint names, order selection). Returns the file path."""
-        path = _npz_path(path)
         meta = {
             "format": "pathlearn.JointModels",
             "format_version": FORMAT_VERSION,
@@ -181,19 +180,19 @@ class JointModels:
                 for s in self.selection
             ],
         }
-        arrays = {f"g_{j}": gj for j, gj in enumerate(self.g)}
+        arrays = {"g0": self.g0, "noise_std": self.noise_std, **{f"g_{j}": gj for j, gj in enumerate(self.g)}}
         arrays.update({f"criterion_{j}": s.criterion for j, s in enumerate(self.selection)})
-        with path.open("wb") as fh:
-            np.savez(fh, metadata=np.array(json.dumps(meta)), g0=self.g0, noise_std=self.noise_std, **arrays)
-        return path
+        return _npzfile.write(path, meta, arrays)
 
     @classmethod
     def load(cls, path) -> JointModels:
-        """Read a model written by :meth:`save`; the round trip is exact."""
-        with np.load(_npz_path(path), allow_pickle=False) as data:
-            meta = json.loads(str(data["metadata"]))
-            if meta.get("format") != "pathlearn.JointModels" or meta.get("format_version") != FORMAT_VERSION:
-                raise ValueError(f"path: not a pathlearn.JointModels file of format version {FORMAT_VERSION}: {meta.get('format')!r} {meta.get('format_version')!r}")
+        """Read a model written by :meth:`save`; the round trip is exact.
+
+        Raises ``FileNotFoundError`` for a missing file and :class:`~pathlearn.FormatError`
+        (naming the file) for anything wrong in it.
+        """
+        path, meta, data = _npzfile.read(path, "pathlearn.JointModels", (FORMAT_VERSION,))
+        with _npzfile.reading(path):
             n = len(meta["n_t"])
             selection = tuple(
                 Selection(s["n_t_candidates"], s["n_g_candidates"], data[f"criterion_{j}"], s["n_samples"], s["condition"])

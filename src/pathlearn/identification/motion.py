@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validation import as_count, as_stride, as_vector
+from .._validation import as_count, as_seed, as_stride, as_vector, check_samples
 from ..errors import ExcitationError, LimitError
+from ..interfaces import JointLimits, TimeSeries
 
 __all__ = ["training_motion", "SWEEP", "MIN_COUNTS"]
 
@@ -73,7 +74,8 @@ def training_motion(robot, *, n_samples=200, period=None, amplitude=None, q0=Non
 
     Returns
     -------
-    ((n_samples - 1) * period / robot.dt + 1, n_joints) rad at ``robot.dt``; it passes ``robot.limits.check``.
+    TimeSeries ((n_samples - 1) * period / robot.dt + 1, n_joints) rad carrying ``robot.dt``; it
+    passes ``robot.limits.check``.
 
     Raises
     ------
@@ -82,11 +84,18 @@ def training_motion(robot, *, n_samples=200, period=None, amplitude=None, q0=Non
     ExcitationError
         Limits so tight that the default excitation would be below 2 encoder counts.
     """
-    n = robot.n_joints
+    for attr in ("n_joints", "dt", "limits", "resolution"):
+        if not hasattr(robot, attr):
+            raise TypeError(f"robot: expected a PositionControlledRobot (n_joints, dt, limits, resolution, execute), got {type(robot).__name__} without {attr!r}")
+    if not isinstance(robot.limits, JointLimits):
+        raise TypeError(f"robot.limits: expected a pathlearn.JointLimits, got {type(robot.limits).__name__}")
+    n = as_count("robot.n_joints", robot.n_joints, minimum=1)
     dt = robot.dt
     limits = robot.limits
     stride = as_stride("period", period, dt)
     n_knots = as_count("n_samples", n_samples, minimum=8)
+    check_samples("n_samples", (n_knots - 1) * stride + 1, what="commands")
+    seed = as_seed("seed", seed)
     if q0 is None:
         q0 = getattr(robot, "home", None)
     q0 = 0.5 * (limits.position_min + limits.position_max) if q0 is None else as_vector("q0", q0, size=n)
@@ -132,4 +141,4 @@ def training_motion(robot, *, n_samples=200, period=None, amplitude=None, q0=Non
             f"acceleration and position limits (need {MIN_COUNTS:g})"
         )
     commands = q0 + deviation * np.minimum(scale, 1.0)
-    return limits.check(commands, dt, name="training_motion")
+    return TimeSeries(limits.check(commands, dt, name="training_motion"), dt)

@@ -57,7 +57,7 @@ class JointLimits:
     def n_joints(self) -> int:
         return self.position_min.size
 
-    def check(self, commands, dt: float, *, name: str = "commands") -> np.ndarray:
+    def check(self, commands, dt: float, *, name: str = "commands", owner: str = "dt") -> np.ndarray:
         """Validate joint commands against these limits and return them as a fresh array.
 
         Parameters
@@ -65,6 +65,7 @@ class JointLimits:
         commands : (n_samples, n_joints) rad, one row every ``dt`` seconds (a
             :class:`~pathlearn.TimeSeries` must carry ``dt``; a bare array is taken at ``dt``)
         dt : float, s
+        name, owner : str, what ``commands`` and ``dt`` are called in error messages
 
         Raises
         ------
@@ -77,7 +78,7 @@ class JointLimits:
             limits, naming the sample, the joint, the value and the limit.
         """
         dt = check_dt("dt", dt)
-        check_period(name, commands, dt, owner="the period checked against (dt)")
+        check_period(name, commands, dt, owner=owner)
         u = as_signal(name, commands, n_joints=self.n_joints)
         tol = 1e-9
         for bound, sign, word in ((self.position_min, -1.0, "below position_min"), (self.position_max, 1.0, "above position_max")):

@@ -6,13 +6,17 @@ import numpy as np
 
 from .._validation import as_vector
 from ..errors import LimitError
-from ..interfaces import JointLimits
+from ..interfaces import JointLimits, TimeSeries
 from ..kinematics import Kinematics
 from .path import Path
 
 
-def to_joints(path: Path, kinematics: Kinematics, q0=None, *, limits: JointLimits | None = None) -> np.ndarray:
-    """Joint angles ``(n_samples, 6)`` rad following ``path`` at its ``dt``.
+def to_joints(path: Path, kinematics: Kinematics, q0=None, *, limits: JointLimits | None = None) -> TimeSeries:
+    """Joint angles ``(n_samples, 6)`` rad following ``path``, carrying its period ``path.dt``.
+
+    The result is a :class:`~pathlearn.TimeSeries` (an ndarray with ``.dt``): executing,
+    learning or checking it against a robot or model of another period raises a
+    :class:`~pathlearn.PeriodError` instead of running the path at the wrong speed.
 
     Parameters
     ----------
@@ -32,6 +36,11 @@ def to_joints(path: Path, kinematics: Kinematics, q0=None, *, limits: JointLimit
     """
     if not isinstance(path, Path):
         raise TypeError(f"path: expected a pathlearn.paths.Path, got {type(path).__name__}")
+    if not isinstance(kinematics, Kinematics):
+        hint = " (a robot? pass robot.kinematics)" if hasattr(kinematics, "execute") else ""
+        raise TypeError(f"kinematics: expected a pathlearn.kinematics.Kinematics{hint}, got {type(kinematics).__name__}")
+    if limits is not None and not isinstance(limits, JointLimits):
+        raise TypeError(f"limits: expected a pathlearn.JointLimits, got {type(limits).__name__}")
     if q0 is None:
         branch, q_ref = (1.0, 1.0, 1.0), None
     else:
@@ -48,4 +57,4 @@ def to_joints(path: Path, kinematics: Kinematics, q0=None, *, limits: JointLimit
     kinematics.check_range(q, name="path")
     if limits is not None:
         limits.check(q, path.dt, name="path")
-    return q
+    return TimeSeries(q, path.dt)

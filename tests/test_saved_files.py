@@ -1,0 +1,94 @@
+"""Every loader of saved models and filters refuses a damaged or foreign file with one FormatError
+that names the file, and leaves the file as it was."""
+
+import json
+import struct
+import zipfile
+
+import numpy as np
+import pytest
+
+import pathlearn as pl
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory):
+    """(loader, path of a good file) for a JointModels and a Feedforward."""
+    folder = tmp_path_factory.mktemp("saved")
+    model = pl.JointModels(dt=0.016, command_dt=0.008, n_t=(1, 2), g=([0.5, 0.5], [0.2, 0.8]), g0=[0.0, 0.0], noise_std=[1e-5, 1e-5])
+    ff = pl.Feedforward.from_coefficients(np.full((2, 3), 0.1), n_t=(1, 2), stride=2, command_dt=0.008)
+    return {"JointModels": (pl.JointModels.load, model.save(folder / "model")), "Feedforward": (pl.Feedforward.load, ff.save(folder / "ff"))}
+
+
+def _rewrite(good, path, edit):
+    """A copy of the good .npz at ``path`` with its arrays edited by ``edit(dict) -> dict``."""
+    with np.load(good, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    np.savez(path, **edit(arrays))
+
+
+def _meta(edit):
+    def change(arrays):
+        meta = json.loads(str(arrays["metadata"]))
+        arrays["metadata"] = np.array(json.dumps(edit(meta)))
+        return arrays
+
+    return change
+
+
+DAMAGES = {
+    "empty": (lambda good, path: path.write_bytes(b""), "not a readable pathlearn .npz file"),
+    "truncated": (lambda good, path: path.write_bytes(good.read_bytes()[: len(good.read_bytes()) // 2]), "not a readable pathlearn .npz file"),
+    "text": (lambda good, path: path.write_text("hello"), "not a readable pathlearn .npz file"),
+    "bad json": (lambda good, path: _rewrite(good, path, lambda a: {**a, "metadata": np.array("{not json")}), "metadata is not valid JSON"),
+    "json list": (lambda good, path: _rewrite(good, path, lambda a: {**a, "metadata": np.array("[1, 2]")}), "got 'list'"),
+    "no metadata": (lambda good, path: _rewrite(good, path, lambda a: {k: v for k, v in a.items() if k != "metadata"}), "has no 'metadata' record"),
+    "foreign npz": (lambda good, path: np.savez(path, x=np.zeros(3)), "has no 'metadata' record"),
+    "pickled objects": (lambda good, path: np.savez(path, metadata=np.array([{"a": 1}], dtype=object)), "not a readable pathlearn .npz file"),
+    "other format": (lambda good, path: _rewrite(good, path, _meta(lambda m: {**m, "format": "other"})), "got \\('other'"),
+    "future version": (lambda good, path: _rewrite(good, path, _meta(lambda m: {**m, "format_version": 99})), "format version"),
+    "missing key": (lambda good, path: _rewrite(good, path, _meta(lambda m: {k: v for k, v in m.items() if k != "n_t"})), "the key 'n_t' is missing"),
+    "missing array": (lambda good, path: _rewrite(good, path, lambda a: {k: v for k, v in a.items() if k != "noise_std"}), "the key 'noise_std' is missing"),
+    "bad value": (lambda good, path: _rewrite(good, path, _meta(lambda m: {**m, "command_dt": "fast"})), "command_dt"),
+    "nan array": (lambda good, path: _rewrite(good, path, lambda a: {**a, "noise_std": np.full_like(a["noise_std"], np.nan)}), "noise_std"),
+}
+
+
+def _bit_flip(good, path):
+    data = bytearray(good.read_bytes())
+    with zipfile.ZipFile(good) as z:  # flip one bit in the last byte of the last member's data
+        info = z.infolist()[-1]
+    name_len, extra_len = struct.unpack("<HH", data[info.header_offset + 26 : info.header_offset + 30])
+    data[info.header_offset + 30 + name_len + extra_len + info.compress_size - 1] ^= 0x01
+    path.write_bytes(bytes(data))
+
+
+DAMAGES["bit flip"] = (_bit_flip, "damaged: the checksum of its member")
+
+
+@pytest.mark.parametrize("kind", ["JointModels", "Feedforward"])
+@pytest.mark.parametrize("damage", sorted(DAMAGES))
+def test_damaged_files_raise_one_format_error_naming_the_file(saved, tmp_path, kind, damage):
+    load, good = saved[kind]
+    make, match = DAMAGES[damage]
+    path = tmp_path / "damaged.npz"
+    make(good, path)
+    before = path.read_bytes()
+    with pytest.raises(pl.FormatError, match=match) as info:
+        load(path)
+    assert str(path) in str(info.value)
+    assert isinstance(info.value, ValueError)
+    assert path.read_bytes() == before
+
+
+@pytest.mark.parametrize("kind", ["JointModels", "Feedforward"])
+def test_missing_file_is_a_file_not_found_error(saved, tmp_path, kind):
+    load, _ = saved[kind]
+    with pytest.raises(FileNotFoundError, match="no such file"):
+        load(tmp_path / "nothing.npz")
+
+
+@pytest.mark.parametrize("kind", ["JointModels", "Feedforward"])
+def test_good_files_still_load(saved, kind):
+    load, good = saved[kind]
+    load(good)
