@@ -72,10 +72,11 @@ def as_signal(
     return arr
 
 
-def as_vector(name: str, value, *, size: int | None = None) -> np.ndarray:
+def as_vector(name: str, value, *, size: int | None = None, item: str = "element") -> np.ndarray:
     """Return ``value`` as a fresh finite float64 1-D array, optionally of length ``size``.
 
-    A scalar is broadcast to ``size`` when ``size`` is given.
+    A scalar is broadcast to ``size`` when ``size`` is given. ``item`` names an entry in error
+    messages (``"joint"`` for per-joint vectors).
     """
     arr = _numeric(name, value, "a vector")
     if arr.ndim == 0 and size is not None:
@@ -87,7 +88,22 @@ def as_vector(name: str, value, *, size: int | None = None) -> np.ndarray:
     bad = ~np.isfinite(arr)
     if bad.any():
         (i,) = _first_bad(bad)
-        raise NonFiniteError(f"{name}: element {i} is {arr[i]} (expected a finite number)")
+        raise NonFiniteError(f"{name}: {item} {i} is {arr[i]} (expected a finite number)")
+    return arr
+
+
+def as_table(name: str, value, *, rows: str, columns: str, n_rows: int | None = None, n_columns: str = "n_columns") -> np.ndarray:
+    """Return ``value`` as a fresh finite float64 2-D array; errors name the entry by ``rows`` and
+    ``columns`` (e.g. ``"joint"`` and ``"tap"``: "r: joint 2, tap 4 is nan") and the expected
+    shape as ``(n_rows, n_columns)``."""
+    expected = f"({n_rows if n_rows is not None else 'n_' + rows + 's'}, {n_columns})"
+    arr = _numeric(name, value, f"an array {expected}")
+    if arr.ndim != 2 or (n_rows is not None and arr.shape[0] != n_rows):
+        raise ShapeError(f"{name}: expected an array of shape {expected}, got shape {arr.shape}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        i, k = _first_bad(bad)
+        raise NonFiniteError(f"{name}: {rows} {i}, {columns} {k} is {arr[i, k]} (expected a finite number)")
     return arr
 
 

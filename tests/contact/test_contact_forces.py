@@ -32,7 +32,8 @@ def test_tracking_path_is_the_preloaded_circle_gripper_downside(contact, r3_kine
 def test_predicted_joint_forces_are_minus_the_gradient_of_the_contact_potential(contact, r3_kinematics):
     frictionless = contact.replace(friction=0.0)
     q = pl.paths.to_joints(pl.contact.tracking_path(frictionless, 0.25), r3_kinematics, q0=HOME)[::40]
-    f_hat = pl.contact.predicted_joint_forces(q, r3_kinematics, frictionless)
+    assert q.dt is None  # every 40th sample: no longer at the path's period
+    f_hat = pl.contact.predicted_joint_forces(q, r3_kinematics, frictionless, dt=40 * 0.008)
     k = contact.sensor.normal_stiffness(r3_kinematics.tool_offset)
 
     def potential(qi):
@@ -124,7 +125,10 @@ def test_inputs_are_left_alone(contact, r3_kinematics):
 @pytest.mark.parametrize(
     ("call", "error", "match"),
     [
-        (lambda c, k: pl.contact.predicted_joint_forces(np.zeros((5, 5)), k, c), pl.ShapeError, r"q_des: expected 6 joints"),
+        (lambda c, k: pl.contact.predicted_joint_forces(np.zeros((5, 5)), k, c, dt=0.008), pl.ShapeError, r"q_des: expected 6 joints"),
+        (lambda c, k: pl.contact.predicted_joint_forces(np.zeros((5, 6)), k, c), ValueError, r"dt: expected the period \(s\) of q_des, got None"),
+        (lambda c, k: pl.contact.predicted_joint_forces(pl.TimeSeries(np.zeros((5, 6)), 0.004), k, c, dt=0.008), pl.PeriodError, r"q_des: sampled every 0.004 s, but dt is 0.008 s"),
+        (lambda c, k: pl.contact.predicted_joint_forces(np.zeros((5, 6)), c, k, dt=0.008), TypeError, r"kinematics: expected a pathlearn.kinematics.Kinematics, got ContourContact"),
         (lambda c, k: pl.contact.sensed_joint_forces(pl.Run(dt=0.008, command=np.zeros((5, 6)), measured=np.zeros((5, 6))), k, c), ValueError, r"run: expected a run with a force/torque sensor reading"),
         (lambda c, k: pl.contact.gripper_wrench(k, c, np.zeros((4, 6)), np.zeros((3, 3))), pl.ShapeError, r"acceleration: expected shape \(4, 3\), got \(3, 3\)"),
         (lambda c, k: pl.contact.gripper_acceleration(k, c, np.zeros((4, 6)), 0.008), pl.ShapeError, r"q: expected at least 5 samples"),

@@ -202,7 +202,8 @@ def test_bad_hyper_parameters_and_model():
         (np.ones(3), {}, pl.ShapeError, "r: expected an array of shape \\(n_joints, n_w\\)"),
         (np.ones((2, 3)), {"n_t": (1,)}, pl.ShapeError, "n_t: expected 2 dead times"),
         (np.ones((1, 3)), {"stride": 0}, ValueError, "stride: expected an integer >= 1"),
-        (np.full((1, 3), np.nan), {}, pl.NonFiniteError, "r: element 0 is nan"),
+        (np.full((1, 3), np.nan), {}, pl.NonFiniteError, "r: joint 0, tap 0 is nan"),
+        (np.where(np.arange(18).reshape(3, 6) == 16, np.nan, 0.1), {"n_t": (1, 1, 1)}, pl.NonFiniteError, "r: joint 2, tap 4 is nan"),
         (np.ones((1, 3)), {"command_dt": 0.0}, ValueError, "command_dt"),
     ],
 )

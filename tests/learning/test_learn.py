@@ -210,3 +210,53 @@ def test_model_must_fit_the_robot():
     other_robot = JointModels(dt=0.012, command_dt=0.004, n_t=(1, 1), g=(np.ones(2), np.ones(2)), g0=[0.0, 0.0], noise_std=[NOISE, NOISE])
     with pytest.raises(ValueError, match="model: identified from commands every 0.004 s, but robot.dt is 0.008 s"):
         pl.learn_path(_plant(), q, other_robot, progress=False)
+
+
+def _high_band_share(correction, dt, cutoff):
+    """Share of the correction's energy (all joints) above ``cutoff`` Hz."""
+    spectrum = np.abs(np.fft.rfft(correction - correction.mean(axis=0), axis=0)) ** 2
+    f = np.fft.rfftfreq(correction.shape[0], dt)
+    return spectrum[f > cutoff].sum() / spectrum.sum()
+
+
+def test_q_filter_removes_the_correction_above_its_cutoff():
+    q = _path()
+    plain = pl.learn_path(_plant(), q, _model_with_error(), iterations=4, patience=None, progress=False)
+    filtered = pl.learn_path(_plant(), q, _model_with_error(), iterations=4, patience=None, q_cutoff=2.0, progress=False)
+    share_plain = _high_band_share(np.asarray(plain.runs[1].command - q), 0.008, 2.5)
+    share_filtered = _high_band_share(np.asarray(filtered.runs[1].command - q), 0.008, 2.5)
+    # the correction of the path's 3 Hz wiggle is half of its energy; a 2 Hz Q-filter removes it
+    assert share_plain > 0.3
+    assert share_filtered < 0.1 * share_plain
+    assert filtered.history[-1].joint_mean.max() > plain.history[-1].joint_mean.max()  # the price: less accuracy
+
+
+class _Truncating:
+    """A robot adapter whose runs miss their last sample, or come at the wrong period."""
+
+    def __init__(self, robot, *, drop=1, dt=None):
+        self.robot, self.drop, self.run_dt = robot, drop, dt
+        self.n_joints, self.dt, self.limits, self.resolution = robot.n_joints, robot.dt, robot.limits, robot.resolution
+
+    def execute(self, commands):
+        run = self.robot.execute(commands)
+        end = run.n_samples - self.drop
+        return pl.Run(dt=self.run_dt or run.dt, command=np.asarray(run.command)[:end], measured=np.asarray(run.measured)[:end])
+
+
+def test_runs_that_do_not_fit_the_commands_name_the_robot():
+    q = _path()
+    with pytest.raises(pl.ShapeError, match=r"robot _Truncating: execute\(\) returned measured of shape \(299, 2\) for commands of shape \(300, 2\)"):
+        pl.learn_path(_Truncating(_plant()), q, _model_with_error(), progress=False)
+    with pytest.raises(pl.PeriodError, match=r"robot _Truncating: execute\(\) returned a run sampled every 0.004 s, but robot.dt is 0.008 s"):
+        pl.learn_path(_Truncating(_plant(), drop=0, dt=0.004), q, _model_with_error(), progress=False)
+
+
+def test_periods_and_kinematics_are_checked():
+    q = pl.TimeSeries(_path(), dt=0.004)
+    with pytest.raises(pl.PeriodError, match="q_des: sampled every 0.004 s, but robot.dt is 0.008 s"):
+        pl.learn_path(_plant(), q, _model_with_error(), progress=False)
+    with pytest.raises(TypeError, match="kinematics: expected a pathlearn.kinematics.Kinematics .*, got str"):
+        pl.learn_path(_plant(), _path(), _model_with_error(), kinematics="wrong", progress=False)
+    learned = pl.learn_path(_plant(), pl.TimeSeries(_path(), dt=0.008), _model_with_error(), iterations=1, progress=False)
+    assert learned.commands.dt == 0.008  # the learned commands carry the robot's period

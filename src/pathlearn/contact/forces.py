@@ -16,8 +16,10 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import savgol_filter
 
-from .._validation import as_positive, check_dt
+from .._validation import as_positive, carried_period, check_dt, check_period
 from ..errors import ShapeError
+from ..interfaces import TimeSeries
+from ..kinematics import Kinematics
 from ..paths import Path, circle
 from .model import ContourContact, _joints
 
@@ -37,6 +39,8 @@ def tracking_path(
     settle: float = 0.5,
 ) -> Path:
     """One turn along the contour with the gripper downside (paper, Figure 6), pressed in by the preload.
+
+    ``dt`` (s, default 0.008 as the shape functions) is the path's period; pass the robot's.
 
     A horizontal circle of :attr:`ContourContact.path_radius` around the contour's axis at the
     height of ``contact.contour.centre``, traversed at ``speed`` m/s (the paper: 0.031 to
@@ -141,18 +145,33 @@ def _joint_space(kinematics, q, wrench) -> np.ndarray:
     return np.einsum("nij,ni->nj", J, np.hstack([wrench[:, :3], torque_tcp]))
 
 
-def predicted_joint_forces(q_des, kinematics, contact: ContourContact, *, dt: float = 0.008) -> np.ndarray:
+def _check_objects(kinematics, contact) -> None:
+    if not isinstance(kinematics, Kinematics):
+        raise TypeError(f"kinematics: expected a pathlearn.kinematics.Kinematics, got {type(kinematics).__name__}")
+    if not isinstance(contact, ContourContact):
+        raise TypeError(f"contact: expected a pathlearn.contact.ContourContact, got {type(contact).__name__}")
+
+
+def predicted_joint_forces(q_des, kinematics, contact: ContourContact, *, dt: float | None = None) -> TimeSeries:
     """Predicted contact forces in joint space, ``f_hat`` of eq. (5), (N, 6) N m.
 
     From the plan alone, no simulation: the rigid robot on the desired joint path ``q_des``
     (N, 6) rad pressing against ``contact``'s contour (pass ``contact.nominal()`` for the
     contour known in advance, without its irregularities), friction along the planned motion
     (speeds from central differences over ``dt`` s). Row k is ``J(q_des[k])^T (F_k, 0)``.
+    ``dt`` defaults to the period ``q_des`` carries (:func:`pathlearn.paths.to_joints`); a bare
+    array needs it. Returns a :class:`~pathlearn.TimeSeries` at ``dt``.
     """
-    q = _joints("q_des", q_des)
+    _check_objects(kinematics, contact)
+    if dt is None:
+        dt = carried_period(q_des)
+        if dt is None:
+            raise ValueError("dt: expected the period (s) of q_des, got None (q_des is a bare array carrying no period)")
     dt = check_dt("dt", dt)
+    check_period("q_des", q_des, dt, owner="dt")
+    q = _joints("q_des", q_des)
     qd = np.gradient(q, dt, axis=0) if q.shape[0] > 1 else np.zeros_like(q)
-    return _joint_space(kinematics, q, contact_wrench(kinematics, contact, q, qd))
+    return TimeSeries(_joint_space(kinematics, q, contact_wrench(kinematics, contact, q, qd)), dt)
 
 
 def sensed_joint_forces(run, kinematics, contact: ContourContact, *, window: float = ACCELERATION_WINDOW) -> np.ndarray:
@@ -161,4 +180,5 @@ def sensed_joint_forces(run, kinematics, contact: ContourContact, *, window: flo
     :func:`sensed_contact_wrench` of ``run`` (the gripper's weight and inertia removed) mapped by
     ``J^T`` at the measured joint angles.
     """
-    return _joint_space(kinematics, run.measured, sensed_contact_wrench(run, kinematics, contact, window=window))
+    _check_objects(kinematics, contact)
+    return TimeSeries(_joint_space(kinematics, run.measured, sensed_contact_wrench(run, kinematics, contact, window=window)), run.dt)

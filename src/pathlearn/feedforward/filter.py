@@ -23,7 +23,8 @@ import numpy as np
 from numba import njit
 
 from .. import _npzfile
-from .._validation import as_count, as_positive, as_signal, as_vector, check_dt, readonly
+from .._validation import as_count, as_positive, as_signal, as_table, as_vector, check_dt, check_period, readonly
+from ..interfaces import TimeSeries
 from ..errors import NotFittedError, ShapeError
 from ..identification import JointModels
 from ..estimation import estimate
@@ -134,8 +135,9 @@ class FeedforwardStream:
     :meth:`Feedforward.stream`.
     """
 
-    def __init__(self, r: np.ndarray, r_f: np.ndarray, offsets: np.ndarray):
+    def __init__(self, r: np.ndarray, r_f: np.ndarray, offsets: np.ndarray, command_dt: float):
         self._r, self._rf, self._offsets = r, r_f, offsets
+        self.command_dt = command_dt
         self.lookahead = int(offsets.max())
         n = r.shape[0]
         self._ring = np.zeros((self.lookahead + 1, n))
@@ -196,12 +198,12 @@ class FeedforwardStream:
         ``current`` (n_joints,) N m, optional: the current force ``f`` of the returned command's
         sample (e.g. sensed now); only when a command is returned.
         """
-        sample = as_vector("w_k", w_k, size=self.n_joints)[None, :]
+        sample = as_vector("w_k", w_k, size=self.n_joints, item="joint")[None, :]
         force = self._forces("forces_k", forces_k, 1)
         if self.n_f:
-            force = as_vector("forces_k", force, size=self.n_joints)[None, :]
+            force = as_vector("forces_k", force, size=self.n_joints, item="joint")[None, :]
         if current is not None:
-            current = as_vector("current", current, size=self.n_joints)[None, :]
+            current = as_vector("current", current, size=self.n_joints, item="joint")[None, :]
         cur, use = self._current(current, self.completes(1))
         n_out = _push(self._ring, self._fring, self._count, sample, force, cur, use, self._r, self._rf, self._offsets, self.lookahead, self._row)
         self._count += 1
@@ -213,6 +215,7 @@ class FeedforwardStream:
 
         ``current`` (m', n_joints) N m, optional: the current force of each returned command.
         """
+        check_period("chunk", chunk, self.command_dt, owner="the filter's command_dt")
         chunk = as_signal("chunk", chunk, n_joints=self.n_joints, min_samples=0)
         force = self._forces("forces", forces, chunk.shape[0])
         if self.n_f:
@@ -302,12 +305,10 @@ class Feedforward:
         command_dt : float, s
         noise_std : (n_joints,) rad, optional (default 0)
         """
-        r = np.array(r, dtype=np.float64)
-        if r.ndim != 2 or r.shape[1] == 0:
-            raise ShapeError(f"r: expected an array of shape (n_joints, n_w), got shape {r.shape}")
-        r_f = np.zeros((r.shape[0], 0)) if r_f is None else np.array(r_f, dtype=np.float64)
-        if r_f.ndim != 2 or r_f.shape[0] != r.shape[0]:
-            raise ShapeError(f"r_f: expected an array of shape ({r.shape[0]}, n_f) (one row per row of r), got shape {r_f.shape}")
+        r = as_table("r", r, rows="joint", columns="tap", n_columns="n_w")
+        if r.shape[1] == 0:
+            raise ShapeError(f"r: expected an array of shape (n_joints, n_w) with n_w >= 1, got shape {r.shape}")
+        r_f = np.zeros((r.shape[0], 0)) if r_f is None else as_table("r_f", r_f, rows="joint", columns="tap", n_rows=r.shape[0], n_columns="n_f")
         ff = cls(n_w=r.shape[1], n_f=r_f.shape[1], prior_std=prior_std, force_prior_std=force_prior_std)
         ff._set_learned(r, r_f, n_t, stride, command_dt, np.zeros(r.shape[0]) if noise_std is None else noise_std)
         return ff
@@ -317,8 +318,8 @@ class Feedforward:
         n_t = tuple(as_count(f"n_t[{j}]", v) for j, v in enumerate(n_t))
         if len(n_t) != n:
             raise ShapeError(f"n_t: expected {n} dead times (one per row of r), got {len(n_t)}")
-        self.r_ = readonly(as_vector("r", r.ravel()).reshape(r.shape))
-        self.r_f_ = readonly(as_vector("r_f", r_f.ravel()).reshape(r_f.shape))
+        self.r_ = readonly(as_table("r", r, rows="joint", columns="tap"))
+        self.r_f_ = readonly(as_table("r_f", r_f, rows="joint", columns="tap"))
         self.n_t_ = n_t
         self.stride_ = as_count("stride", stride, minimum=1)
         self.command_dt_ = check_dt("command_dt", command_dt)
@@ -378,6 +379,9 @@ class Feedforward:
         ws, us = _as_paths(w), _as_paths(u_new)
         if len(ws) != len(us) or not ws:
             raise ShapeError(f"u_new: expected {len(ws)} paths like w, got {len(us)}")
+        for name, series in (("w", ws), ("u_new", us)):
+            for p, x in enumerate(series):
+                check_period(f"{name}[{p}]" if len(series) > 1 else name, x, model.command_dt, owner="model.command_dt")
         n = model.n_joints
         ws = [as_signal(f"w[{p}]", x, n_joints=n, min_samples=2) for p, x in enumerate(ws)]
         us = [as_signal(f"u_new[{p}]", x, n_joints=n) for p, x in enumerate(us)]
@@ -433,22 +437,25 @@ class Feedforward:
         return out[0], out[1]
 
     def apply(self, w, forces=None, *, current=None) -> np.ndarray:
-        """Commands (N, n_joints) rad for a whole planned path ``w`` (N, n_joints) rad at ``command_dt_``.
+        """Commands (N, n_joints) rad for a whole planned path ``w`` (N, n_joints) rad at ``command_dt_``,
+        returned as a :class:`~pathlearn.TimeSeries` at ``command_dt_`` (a ``w`` carrying another
+        period is a :class:`~pathlearn.PeriodError`).
 
         ``forces`` (N, n_joints) N m, the predicted joint forces along the path, are required with
         force taps and refused without; ``current`` (N, n_joints) N m optionally replaces the
         current force ``f(k)`` (default: ``forces``).
         """
         self._check_fitted()
+        check_period("w", w, self.command_dt_, owner="the filter's command_dt_")
         w = as_signal("w", w, n_joints=self.r_.shape[0])
         fs, cs = self._path_forces(self.r_f_.shape[1], [w], forces, current, one_path=True)
         f, c = (fs[0], cs[0]) if fs else (np.zeros_like(w), np.zeros_like(w))
-        return _apply(w, f, c, self.r_, self.r_f_, self.offsets_)
+        return TimeSeries(_apply(w, f, c, self.r_, self.r_f_, self.offsets_), self.command_dt_)
 
     def stream(self) -> FeedforwardStream:
         """A fresh online filter (see :class:`FeedforwardStream`)."""
         self._check_fitted()
-        return FeedforwardStream(self.r_, self.r_f_, self.offsets_)
+        return FeedforwardStream(self.r_, self.r_f_, self.offsets_, self.command_dt_)
 
     def save(self, path) -> Path:
         """Write the fitted filter to ``path`` (``.npz`` appended if missing): coefficients plus JSON

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 from tqdm.auto import tqdm
 
-from .._validation import as_count, as_positive, as_signal, as_stride, as_vector
-from ..errors import ShapeError
+from .._validation import as_count, as_positive, as_signal, as_stride, as_vector, check_period
+from ..errors import PeriodError, ShapeError
 from ..identification import JointModels
-from ..interfaces import PositionControlledRobot
+from ..interfaces import PositionControlledRobot, Run
 from ..metrics import path_errors
 from .inverse_kalman import choose_prior
 from .limits import Corrector
@@ -26,6 +26,18 @@ def _corrections(error: np.ndarray, model: JointModels, stride: int, starts: lis
     """Maximum-evidence correction of every joint from errors (N, n_joints) at the command period,
     each search started from the previous choice of that joint."""
     return [choose_prior(error[::stride, j], model.g[j], model.n_t[j], start=starts[j]) for j in range(model.n_joints)]
+
+
+def _checked_run(robot, run, commands: np.ndarray) -> Run:
+    """``run`` if it is a :class:`Run` of ``commands`` at ``robot.dt``, else a clear error naming the robot."""
+    who = f"robot {type(robot).__name__}"
+    if not isinstance(run, Run):
+        raise TypeError(f"{who}: execute() returned {type(run).__name__}, expected a pathlearn.Run")
+    if abs(run.dt - robot.dt) > 1e-9 * robot.dt:
+        raise PeriodError(f"{who}: execute() returned a run sampled every {run.dt:g} s, but robot.dt is {robot.dt:g} s")
+    if run.measured.shape != commands.shape:
+        raise ShapeError(f"{who}: execute() returned measured of shape {run.measured.shape} for commands of shape {commands.shape}")
+    return run
 
 
 def _to_command_grid(du: np.ndarray, n_samples: int, stride: int) -> np.ndarray:
@@ -77,12 +89,13 @@ def learn_path(
     robot : PositionControlledRobot
     q_des : (n_samples, n_joints) rad
         Desired joint positions at ``robot.dt``, inside the limits (e.g. from
-        :func:`pathlearn.paths.to_joints`); the run starts at rest at ``q_des[0]``.
+        :func:`pathlearn.paths.to_joints`, whose carried period must be ``robot.dt``); the run
+        starts at rest at ``q_des[0]``.
     model : JointModels
         Identified at ``robot.dt`` or a multiple of it.
     iterations : int
         Largest number of executions after the first.
-    kinematics : Kinematics, optional
+    kinematics : Kinematics (anything with ``position(q) -> (n, 3)`` m), optional
         For Cartesian errors in the history; default ``robot.kinematics`` if present.
     max_deviation : float or (n_joints,) rad
         Largest allowed ``|commands - q_des|``.
@@ -102,8 +115,12 @@ def learn_path(
     ------
     LimitError
         ``q_des`` itself outside the robot's limits.
+    PeriodError
+        ``q_des`` carrying another period than ``robot.dt``, or a robot returning runs at
+        another period.
     ShapeError, NonFiniteError, ValueError, TypeError
-        Bad arguments, each naming the argument.
+        Bad arguments, each naming the argument; a robot whose ``execute`` returns something
+        other than a :class:`~pathlearn.Run` of the commands' shape.
     """
     if not isinstance(robot, PositionControlledRobot):
         raise TypeError(f"robot: expected a PositionControlledRobot (n_joints, dt, limits, resolution, execute), got {type(robot).__name__}")
@@ -116,6 +133,7 @@ def learn_path(
         raise ValueError(f"model: identified from commands every {model.command_dt} s, but robot.dt is {robot.dt} s")
     stride = as_stride("model.dt", model.dt, robot.dt)
     minimum = (max(model.n_t) + 1) * stride + 1
+    check_period("q_des", q_des, robot.dt, owner="robot.dt")
     q_des = robot.limits.check(as_signal("q_des", q_des, n_joints=n, min_samples=minimum), robot.dt, name="q_des")
     iterations = as_count("iterations", iterations)
     max_dev = as_vector("max_deviation", max_deviation, size=n)
@@ -126,13 +144,16 @@ def learn_path(
     if q_cutoff is not None and q_cutoff >= 0.5 / robot.dt:
         raise ValueError(f"q_cutoff: expected a frequency below the Nyquist frequency {0.5 / robot.dt:g} Hz, got {q_cutoff} Hz")
     kinematics = kinematics if kinematics is not None else getattr(robot, "kinematics", None)
+    if kinematics is not None and not callable(getattr(kinematics, "position", None)):
+        raise TypeError(f"kinematics: expected a pathlearn.kinematics.Kinematics (with position(q)), got {type(kinematics).__name__}")
     resolution = as_vector("robot.resolution", robot.resolution, size=n)
     noise = np.maximum.reduce([model.noise_std, resolution / np.sqrt(12.0), np.full(n, 1e-12)])
     trials = Corrector(q_des, robot.limits, robot.dt, max_dev, q_cutoff)
 
     runs, history = [], []
 
-    def record(run, best_crit, limited, update):
+    def record(commands, best_crit, limited, update):
+        run = _checked_run(robot, robot.execute(commands), commands)
         err = q_des - run.measured
         crit = float(np.sum(np.mean(err**2, axis=0) / noise**2))
         cart = path_errors(kinematics, q_des, run.measured) if kinematics is not None else None
@@ -141,7 +162,7 @@ def learn_path(
         history.append(Iteration(len(history), accepted, crit, np.mean(np.abs(err), axis=0), np.max(np.abs(err), axis=0), limited, update, cart))
         return err, crit, accepted
 
-    best_err, best_crit, _ = record(robot.execute(q_des), np.inf, (), None)
+    best_err, best_crit, _ = record(q_des, np.inf, (), None)
     best, reference, since_progress = 0, best_crit, 0
     step = np.ones(n)
     choices = [None] * n
@@ -152,7 +173,9 @@ def learn_path(
             if du is None:
                 choices = _corrections(best_err, model, stride, choices)
                 du = np.stack([_to_command_grid(c.du, q_des.shape[0], stride) for c in choices], axis=1)
-            trial, notes = trials.make(runs[best].command, du, step)
+            # eq. (3): u_new = u + step · Δu from the best commands u, per joint step, then made
+            # feasible (clamped, or the step reduced locally) for the limits and max_deviation
+            trial, notes = trials.make(runs[best].command, step * du)
             if trial is None:
                 stop_reason = notes[-1]
                 break
@@ -162,7 +185,7 @@ def learn_path(
                 smoothness=[c.smoothness for c in choices],
                 step=step,
             )
-            err, crit, accepted = record(robot.execute(trial), best_crit, notes, update)
+            err, crit, accepted = record(trial, best_crit, notes, update)
             fell = np.mean(err**2, axis=0) < np.mean(best_err**2, axis=0)
             step = np.where(fell, np.minimum(2.0 * step, 1.0), 0.5 * step)
             if accepted:

@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage, signal
 
-from .._validation import as_signal, as_vector, check_dt
+from .._validation import as_signal, as_vector, check_dt, check_period
 from ..errors import LimitError, ShapeError
-from ..interfaces import JointLimits
+from ..interfaces import JointLimits, TimeSeries
 
 __all__ = ["within_limits", "Corrector"]
 
@@ -60,8 +60,8 @@ class Corrector:
             u = np.clip(u, self.limits.position_min, self.limits.position_max)
         return u, notes
 
-    def make(self, base: np.ndarray, change: np.ndarray, step):
-        """Commands ``base + step · change`` made feasible, ``base`` being feasible commands.
+    def make(self, base: np.ndarray, change: np.ndarray):
+        """Commands ``base + change`` made feasible, ``base`` being feasible commands.
 
         Returns (commands, notes), or (None, notes) when no joint can move without leaving the
         limits. A joint that still does not fit after the local halvings keeps ``base`` (the
@@ -71,7 +71,7 @@ class Corrector:
         touched = np.zeros(change.shape, dtype=bool)
         notes = []
         for halving in range(_HALVINGS + 1):
-            u, clamps = self._build(correction + local * step * change)
+            u, clamps = self._build(correction + local * change)
             bad = self.limits.violations(u, self.dt)
             if not bad.any():
                 break
@@ -81,9 +81,9 @@ class Corrector:
         else:
             stuck = bad.any(axis=0)
             local[:, stuck] = 0.0
-            if not np.any(local * step):
+            if not np.any(local * change):
                 return None, [f"no step fits the speed/acceleration limits on joints {_joints(bad)}"]
-            u, clamps = self._build(correction + local * step * change)
+            u, clamps = self._build(correction + local * change)
             notes.append(f"joints {_joints(stuck[None])} kept at the base commands: no step fits their speed/acceleration limits")
         if touched.any():
             rows = np.nonzero(touched.any(axis=1))[0]
@@ -108,12 +108,12 @@ def within_limits(nominal, commands, limits: JointLimits, dt: float, *, max_devi
     nominal : (N, n_joints) rad, inside the limits
     commands : (N, n_joints) rad
     limits : JointLimits
-    dt : float, s, command period
+    dt : float, s, command period (series that carry another period are refused)
     max_deviation : float or (n_joints,) rad, optional, largest allowed ``|commands - nominal|``
 
     Returns
     -------
-    commands : (N, n_joints) rad, passing ``limits.check``; equal to the input where nothing
+    commands : TimeSeries (N, n_joints) rad at ``dt``, passing ``limits.check``; equal to the input where nothing
         needed changing, and ``nominal`` on a joint whose correction cannot be made to fit at all
     notes : tuple of str, what was clamped, reduced or dropped (empty if nothing)
 
@@ -125,6 +125,7 @@ def within_limits(nominal, commands, limits: JointLimits, dt: float, *, max_devi
     if not isinstance(limits, JointLimits):
         raise TypeError(f"limits: expected JointLimits, got {type(limits).__name__}")
     dt = check_dt("dt", dt)
+    check_period("commands", commands, dt, owner="dt")
     nominal = limits.check(nominal, dt, name="nominal")
     commands = as_signal("commands", commands, n_joints=limits.n_joints)
     if commands.shape != nominal.shape:
@@ -132,5 +133,5 @@ def within_limits(nominal, commands, limits: JointLimits, dt: float, *, max_devi
     max_dev = None if max_deviation is None else as_vector("max_deviation", max_deviation, size=limits.n_joints)
     if max_dev is not None and np.any(max_dev <= 0):
         raise ValueError(f"max_deviation: expected positive values, got {max_dev}")
-    u, notes = Corrector(nominal, limits, dt, max_dev).make(nominal, commands - nominal, 1.0)
-    return (nominal, tuple(notes)) if u is None else (u, tuple(notes))
+    u, notes = Corrector(nominal, limits, dt, max_dev).make(nominal, commands - nominal)
+    return (TimeSeries(nominal if u is None else u, dt), tuple(notes))
