@@ -51,24 +51,26 @@ def as_signal(
     *,
     n_joints: int | None = None,
     min_samples: int = 1,
+    column: str = "joint",
 ) -> np.ndarray:
     """Return ``value`` as a fresh finite float64 array of shape ``(n_samples, n_joints)``.
 
     Raises ``ShapeError`` for the wrong ndim, joint count or too few samples and
-    ``NonFiniteError`` naming the first NaN/inf sample and joint.
+    ``NonFiniteError`` naming the first NaN/inf sample and ``column`` (what a column is:
+    ``"joint"``, or ``"coordinate"`` for positions (n, 3), ``"component"`` for wrenches).
     """
     arr = _numeric(name, value, "an array (n_samples, n_joints)")
     if arr.ndim != 2:
         expected = f"(n_samples, {n_joints})" if n_joints is not None else "(n_samples, n_joints)"
         raise ShapeError(f"{name}: expected a 2-D array of shape {expected}, got shape {arr.shape}")
     if n_joints is not None and arr.shape[1] != n_joints:
-        raise ShapeError(f"{name}: expected {n_joints} joints (columns), got shape {arr.shape}")
+        raise ShapeError(f"{name}: expected {n_joints} {column}s (columns), got shape {arr.shape}")
     if arr.shape[0] < min_samples:
         raise ShapeError(f"{name}: expected at least {min_samples} samples (rows), got {arr.shape[0]}")
     bad = ~np.isfinite(arr)
     if bad.any():
         k, j = _first_bad(bad)
-        raise NonFiniteError(f"{name}: sample {k}, joint {j} is {arr[k, j]} (expected a finite number)")
+        raise NonFiniteError(f"{name}: sample {k}, {column} {j} is {arr[k, j]} (expected a finite number)")
     return arr
 
 

@@ -167,7 +167,7 @@ def test_run_validates_its_wrench():
         pl.Run(dt=0.008, command=u, measured=u, wrench=np.zeros((4, 3)))
     w = np.zeros((4, 6))
     w[2, 4] = np.nan
-    with pytest.raises(pl.NonFiniteError, match="wrench: sample 2, joint 4 is nan"):
+    with pytest.raises(pl.NonFiniteError, match="wrench: sample 2, component 4 is nan"):
         pl.Run(dt=0.008, command=u, measured=u, wrench=w)
     run = pl.Run(dt=0.008, command=u, measured=u, wrench=np.ones((4, 6)))
     assert not run.wrench.flags.writeable

@@ -92,7 +92,7 @@ def test_noise_only_errors_give_almost_no_correction(rng):
         ((np.zeros(3), [0.5], 2), {}, pl.ShapeError, "e: expected at least n_t \\+ 2 = 4 samples"),
         ((np.zeros((3, 2)), [0.5], 0), {}, pl.ShapeError, "e: expected a 1-D array"),
         ((np.zeros(10), [], 0), {}, pl.ShapeError, "g: expected at least one tap"),
-        ((np.full(10, np.nan), [0.5], 0), {}, pl.NonFiniteError, "e: element 0"),
+        ((np.full(10, np.nan), [0.5], 0), {}, pl.NonFiniteError, "e: sample 0"),
         ((np.zeros(10), [0.5], -1), {}, ValueError, "n_t: expected an integer >= 0"),
         ((np.zeros(10), [0.5], 0), {"noise_std": 0.0}, ValueError, "noise_std: expected positive values"),
         ((np.zeros(10), [0.5], 0), {"noise_std": np.ones(9)}, pl.ShapeError, "noise_std: expected 10 values"),

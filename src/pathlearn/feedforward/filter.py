@@ -323,7 +323,7 @@ class Feedforward:
         self.n_t_ = n_t
         self.stride_ = as_count("stride", stride, minimum=1)
         self.command_dt_ = check_dt("command_dt", command_dt)
-        self.noise_std_ = readonly(as_vector("noise_std", noise_std, size=n))
+        self.noise_std_ = readonly(as_vector("noise_std", noise_std, size=n, item="joint"))
 
     def _check_fitted(self):
         if not hasattr(self, "r_"):

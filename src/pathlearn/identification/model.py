@@ -117,11 +117,11 @@ class JointModels:
             raise ShapeError("n_t: expected at least one joint, got none")
         if len(self.g) != n:
             raise ShapeError(f"g: expected {n} impulse responses (one per joint, like n_t), got {len(self.g)}")
-        g = tuple(readonly(as_vector(f"g[{j}]", gj)) for j, gj in enumerate(self.g))
+        g = tuple(readonly(as_vector(f"g[{j}]", gj, item="tap")) for j, gj in enumerate(self.g))
         for j, gj in enumerate(g):
             if gj.size == 0:
                 raise ShapeError(f"g[{j}]: expected at least one tap, got none")
-        noise = as_vector("noise_std", self.noise_std, size=n)
+        noise = as_vector("noise_std", self.noise_std, size=n, item="joint")
         if np.any(noise < 0):
             raise ValueError(f"noise_std: expected values >= 0, got {noise}")
         selection = tuple(self.selection)
@@ -132,7 +132,7 @@ class JointModels:
             raise ShapeError(f"joint_names: expected {n} names, got {len(names)}")
         for key, value in (("dt", dt), ("command_dt", command_dt), ("n_t", n_t), ("g", g), ("selection", selection), ("joint_names", names)):
             object.__setattr__(self, key, value)
-        object.__setattr__(self, "g0", readonly(as_vector("g0", self.g0, size=n)))
+        object.__setattr__(self, "g0", readonly(as_vector("g0", self.g0, size=n, item="joint")))
         object.__setattr__(self, "noise_std", readonly(noise))
 
     @property

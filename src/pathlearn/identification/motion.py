@@ -98,17 +98,17 @@ def training_motion(robot, *, n_samples=200, period=None, amplitude=None, q0=Non
     seed = as_seed("seed", seed)
     if q0 is None:
         q0 = getattr(robot, "home", None)
-    q0 = 0.5 * (limits.position_min + limits.position_max) if q0 is None else as_vector("q0", q0, size=n)
+    q0 = 0.5 * (limits.position_min + limits.position_max) if q0 is None else as_vector("q0", q0, size=n, item="joint")
     margin = np.minimum(q0 - limits.position_min, limits.position_max - q0)
     if np.any(margin <= 0):
         j = int(np.argmin(margin))
         raise LimitError(f"q0: joint {j} at {q0[j]:.6g} rad is not inside the position limits")
 
-    resolution = as_vector("robot.resolution", robot.resolution, size=n)
-    noise = as_vector("robot.noise_std", getattr(robot, "noise_std", 0.0), size=n)
+    resolution = as_vector("robot.resolution", robot.resolution, size=n, item="joint")
+    noise = as_vector("robot.noise_std", getattr(robot, "noise_std", 0.0), size=n, item="joint")
     given = amplitude is not None
     if given:
-        level = as_vector("amplitude", amplitude, size=n)
+        level = as_vector("amplitude", amplitude, size=n, item="joint")
         if np.any(level <= 0):
             raise ValueError(f"amplitude: expected positive values, got {level}")
     else:

@@ -39,14 +39,14 @@ class JointLimits:
     acceleration: np.ndarray
 
     def __post_init__(self):
-        lo = as_vector("position_min", self.position_min)
+        lo = as_vector("position_min", self.position_min, item="joint")
         n = lo.size
-        hi = as_vector("position_max", self.position_max, size=n)
+        hi = as_vector("position_max", self.position_max, size=n, item="joint")
         if np.any(hi <= lo):
             j = int(np.argmax(hi <= lo))
             raise ValueError(f"position_max: joint {j} has position_max {hi[j]} <= position_min {lo[j]}")
         for name, value in (("speed", self.speed), ("acceleration", self.acceleration)):
-            v = as_vector(name, value, size=n)
+            v = as_vector(name, value, size=n, item="joint")
             if np.any(v <= 0):
                 raise ValueError(f"{name}: expected positive limits, got {v}")
             object.__setattr__(self, name, readonly(v))
@@ -157,7 +157,7 @@ class Run:
                 raise ShapeError(f"true: expected shape {command.shape} like command, got {true.shape}")
             object.__setattr__(self, "true", _readonly_series(true, dt))
         if self.wrench is not None:
-            wrench = as_signal("wrench", self.wrench)
+            wrench = as_signal("wrench", self.wrench, column="component")
             if wrench.shape != (command.shape[0], 6):
                 raise ShapeError(f"wrench: expected shape ({command.shape[0]}, 6) (force N, torque N m per sample), got {wrench.shape}")
             object.__setattr__(self, "wrench", _readonly_series(wrench, dt))

@@ -136,8 +136,8 @@ def _logdet_curvature(m: int, smoothness: float) -> float:
 
 
 def _check_problem(e, g, n_t):
-    e = as_vector("e", e)
-    g = as_vector("g", g)
+    e = as_vector("e", e, item="sample")
+    g = as_vector("g", g, item="tap")
     if g.size == 0:
         raise ShapeError("g: expected at least one tap, got none")
     n_t = as_count("n_t", n_t)
@@ -169,7 +169,7 @@ def inverse_kalman(e, g, n_t, *, noise_std, prior_std, smoothness=0.0) -> np.nda
     (N - n_t - 1,) rad, ``Δu(0) .. Δu(N - n_t - 2)``; the inputs are not modified.
     """
     e, g, n_t = _check_problem(e, g, n_t)
-    sigma = as_vector("noise_std", noise_std, size=1 if np.ndim(noise_std) == 0 else e.size)
+    sigma = as_vector("noise_std", noise_std, size=1 if np.ndim(noise_std) == 0 else e.size, item="sample")
     if np.any(sigma <= 0):
         raise ValueError(f"noise_std: expected positive values, got minimum {sigma.min()}")
     prior = as_positive("prior_std", prior_std)

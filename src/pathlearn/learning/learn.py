@@ -136,7 +136,7 @@ def learn_path(
     check_period("q_des", q_des, robot.dt, owner="robot.dt")
     q_des = robot.limits.check(as_signal("q_des", q_des, n_joints=n, min_samples=minimum), robot.dt, name="q_des")
     iterations = as_count("iterations", iterations)
-    max_dev = as_vector("max_deviation", max_deviation, size=n)
+    max_dev = as_vector("max_deviation", max_deviation, size=n, item="joint")
     if np.any(max_dev <= 0):
         raise ValueError(f"max_deviation: expected positive values, got {max_dev}")
     patience = None if patience is None else as_count("patience", patience, minimum=1)
@@ -146,7 +146,7 @@ def learn_path(
     kinematics = kinematics if kinematics is not None else getattr(robot, "kinematics", None)
     if kinematics is not None and not callable(getattr(kinematics, "position", None)):
         raise TypeError(f"kinematics: expected a pathlearn.kinematics.Kinematics (with position(q)), got {type(kinematics).__name__}")
-    resolution = as_vector("robot.resolution", robot.resolution, size=n)
+    resolution = as_vector("robot.resolution", robot.resolution, size=n, item="joint")
     noise = np.maximum.reduce([model.noise_std, resolution / np.sqrt(12.0), np.full(n, 1e-12)])
     trials = Corrector(q_des, robot.limits, robot.dt, max_dev, q_cutoff)
 

@@ -130,7 +130,7 @@ def within_limits(nominal, commands, limits: JointLimits, dt: float, *, max_devi
     commands = as_signal("commands", commands, n_joints=limits.n_joints)
     if commands.shape != nominal.shape:
         raise ShapeError(f"commands: expected shape {nominal.shape} like nominal, got {commands.shape}")
-    max_dev = None if max_deviation is None else as_vector("max_deviation", max_deviation, size=limits.n_joints)
+    max_dev = None if max_deviation is None else as_vector("max_deviation", max_deviation, size=limits.n_joints, item="joint")
     if max_dev is not None and np.any(max_dev <= 0):
         raise ValueError(f"max_deviation: expected positive values, got {max_dev}")
     u, notes = Corrector(nominal, limits, dt, max_dev).make(nominal, commands - nominal)
