@@ -24,21 +24,16 @@ def check_samples(name: str, n_samples: int, *, what: str = "samples") -> int:
 
 def _numeric(name: str, value, expected: str) -> np.ndarray:
     """``value`` as a fresh float64 array; refuses strings, bools, complex and object values."""
-    kind = getattr(getattr(value, "dtype", None), "kind", None)
-    if isinstance(value, (str, bytes, bool, np.bool_)) or kind in ("b", "c", "U", "S", "O", "M", "m", "V"):
-        what = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes", "O": "Python objects", "M": "dates", "m": "time deltas", "V": "records"}
-        got = what.get(kind, type(value).__name__)
-        raise ShapeError(f"{name}: expected {expected} of real numbers, got {got}")
+    if isinstance(value, (str, bytes, bool, np.bool_)):
+        raise ShapeError(f"{name}: expected {expected} of real numbers, got {type(value).__name__} {value!r}")
     try:
-        with np.errstate(all="ignore"):
-            arr = np.array(value, dtype=np.float64, copy=True)
-    except (TypeError, ValueError) as exc:
-        raise ShapeError(f"{name}: expected {expected} of real numbers, got {type(value).__name__}") from exc
-    if not isinstance(value, np.ndarray):
-        probe = np.asarray(value)
-        if probe.dtype.kind in ("b", "c", "U", "S", "O"):
-            raise ShapeError(f"{name}: expected {expected} of real numbers, got an array of {probe.dtype}")
-    return arr
+        probe = value if isinstance(value, np.ndarray) else np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nested sequences
+        raise ShapeError(f"{name}: expected {expected} of real numbers, got a ragged {type(value).__name__}") from exc
+    kinds = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes", "O": "Python objects", "M": "dates", "m": "time deltas", "V": "records"}
+    if probe.dtype.kind in kinds:
+        raise ShapeError(f"{name}: expected {expected} of real numbers, got {kinds[probe.dtype.kind]}")
+    return np.array(probe, dtype=np.float64, copy=True)
 
 
 def _first_bad(mask: np.ndarray) -> tuple[int, ...]:

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import signal
 
-from .._validation import as_count, as_positive, as_vector, check_dt, readonly
+from .._validation import as_count, as_positive, as_seed, as_vector, check_dt, readonly
 from ..errors import ShapeError
 from ..interfaces import JointLimits, Run
 
@@ -55,7 +55,8 @@ class LinearPlant:
     n_t : int or sequence of int
         Dead time per joint, samples: the first reaction to ``u(k)`` is seen at ``k + n_t + 1``.
     dt : float, s
-        Command and measurement period.
+        Command and measurement period (default 0.008, the paper's; commands that carry another
+        period are refused by :meth:`execute`).
     resolution : float or (n_joints,) rad
         Measurement quantization step (0: none).
     noise_std : float or (n_joints,) rad
@@ -94,7 +95,7 @@ class LinearPlant:
         if not isinstance(limits, JointLimits) or limits.n_joints != n:
             raise ShapeError(f"limits: expected JointLimits for {n} joints, got {limits!r}")
         self.limits = limits
-        self._rng = np.random.default_rng(seed)
+        self._rng = np.random.default_rng(as_seed("seed", seed))
 
     @classmethod
     def second_order(cls, natural_frequency, damping, *, n_t, dt=0.008, gain=1.0, n_joints=None, **kwargs):
@@ -151,7 +152,7 @@ class LinearPlant:
         LimitError
             Before anything is run, if a command leaves :attr:`limits`.
         """
-        u = self.limits.check(commands, self.dt)
+        u = self.limits.check(commands, self.dt, owner="robot.dt")
         x = u - u[0]
         true = np.empty_like(u)
         for j, (b, a, n_t) in enumerate(zip(self._b, self._a, self.n_t)):

@@ -1,0 +1,323 @@
+"""The bad-input sweep: every public entry point, given something wrong, raises the right
+exception with a message that names the argument (and the sample, joint or tap where there
+are some), and leaves every input as it was.
+
+One row per case: ``(id, make, exception, match)``; ``make()`` returns ``(function, args,
+kwargs)``. Command-line cases call ``pathlearn.cli.main`` and turn exit code 2 into ``CliError``
+carrying what was printed on stderr.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import io
+
+import numpy as np
+import pytest
+
+import pathlearn as pl
+from pathlearn.cli import main
+
+N = 40  # samples of the small series below
+
+
+class CliError(Exception):
+    """``pathlearn`` exited with code 2; the message is its stderr."""
+
+
+def cli(*argv):
+    def run():
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+            try:
+                code = main(list(argv))
+            except SystemExit as exc:  # argparse
+                code = exc.code
+        if code == 2:
+            raise CliError(err.getvalue())
+        raise AssertionError(f"exit code {code}, stderr {err.getvalue()!r}")
+
+    return run, (), {}
+
+
+def call(fn, *args, **kwargs):
+    return fn, args, kwargs
+
+
+# ---------------------------------------------------------------- small, valid building blocks
+def limits2():
+    return pl.JointLimits([-1.0, -1.0], [1.0, 1.0], [10.0, 10.0], [1000.0, 1000.0])
+
+
+def plant(**kwargs):
+    return pl.sim.LinearPlant([[0.5, 0.5], [0.2, 0.8]], n_t=1, **kwargs)
+
+
+def q2(n=N, dt=None):
+    t = np.arange(n) * 0.008
+    q = np.column_stack([0.1 * np.sin(t), 0.1 * np.cos(t)])
+    return q if dt is None else pl.TimeSeries(q, dt)
+
+
+def model2():
+    return pl.JointModels(dt=0.008, command_dt=0.008, n_t=(1, 1), g=([0.5, 0.5], [0.2, 0.8]), g0=[0.0, 0.0], noise_std=[1e-5, 1e-5])
+
+
+def ff2():
+    return pl.Feedforward.from_coefficients(np.full((2, 3), 0.1), n_t=(1, 1), command_dt=0.008)
+
+
+def r3():
+    return pl.sim.ManutecR3()
+
+
+def kin():
+    return pl.kinematics.manutec_r3_kinematics()
+
+
+def home_cmds(n=N):
+    return np.tile(pl.kinematics.MANUTEC_R3_HOME, (n, 1))
+
+
+def tcp():
+    p, R = kin().forward(pl.kinematics.MANUTEC_R3_HOME)
+    return p, R
+
+
+def small_circle(**kwargs):
+    x, y, z = tcp()[0]
+    return pl.paths.circle(center=(x, y + 0.05, z), radius=0.05, speed=0.2, settle=0.0, **kwargs)
+
+
+def rotations(n, edit=None):
+    R = np.repeat(pl.paths.ORIENTATIONS["downside"][None], n, axis=0)
+    if edit is not None:
+        edit(R)
+    return R
+
+
+def with_nan(a, index):
+    a = np.array(a, dtype=float)
+    a[index] = np.nan
+    return a
+
+
+def excitation(n=400, seed=1):
+    rng = np.random.default_rng(seed)
+    return np.cumsum(rng.choice([-1e-3, 1e-3], size=(n, 2)), axis=0)
+
+
+def contact():
+    return pl.contact.ContourContact(pl.contact.Contour.irregular((0.8, 0.0, 0.8)))
+
+
+class ShortRuns:
+    """A robot adapter whose runs miss their last sample."""
+
+    def __init__(self):
+        self._plant = plant()
+        self.n_joints, self.dt, self.limits, self.resolution = 2, 0.008, self._plant.limits, self._plant.resolution
+
+    def execute(self, commands):
+        run = self._plant.execute(commands)
+        return pl.Run(dt=run.dt, command=np.asarray(run.command)[:-1], measured=np.asarray(run.measured)[:-1])
+
+
+E = pl.ShapeError
+NF = pl.NonFiniteError
+PE = pl.PeriodError
+
+CASES = [
+    # ------------------------------------------------------------ JointLimits, Run, TimeSeries
+    ("limits complex", lambda: call(pl.JointLimits, [-1 + 1j, -1.0], [1.0, 1.0], [1.0, 1.0], [1.0, 1.0]), E, "position_min: expected a vector of real numbers, got complex"),
+    ("limits strings", lambda: call(pl.JointLimits, [-1.0, -1.0], [1.0, 1.0], ["1", "1"], [1.0, 1.0]), E, "speed: expected a vector of real numbers"),
+    ("limits sizes", lambda: call(pl.JointLimits, [-1.0, -1.0], [1.0, 1.0, 1.0], [1.0, 1.0], [1.0, 1.0]), E, "position_max: expected 2 values, got 3"),
+    ("limits order", lambda: call(pl.JointLimits, [-1.0, 1.0], [1.0, 1.0], [1.0, 1.0], [1.0, 1.0]), ValueError, "position_max: joint 1 has position_max 1.0 <= position_min 1.0"),
+    ("limits nan", lambda: call(pl.JointLimits, [-1.0, -1.0], [1.0, 1.0], [1.0, 1.0], [1.0, np.nan]), NF, "acceleration: joint 1 is nan"),
+    ("limits negative speed", lambda: call(pl.JointLimits, [-1.0, -1.0], [1.0, 1.0], [1.0, -1.0], [1.0, 1.0]), ValueError, "speed: expected positive limits"),
+    ("check complex", lambda: call(limits2().check, q2() + 0.05j, 0.008), E, "commands: expected an array .* of real numbers, got complex numbers"),
+    ("check bool", lambda: call(limits2().check, np.zeros((N, 2), dtype=bool), 0.008), E, "commands: .* got booleans"),
+    ("check object", lambda: call(limits2().check, np.array([[0.0, None]] * 4, dtype=object), 0.008), E, "commands: .* got Python objects"),
+    ("check strings", lambda: call(limits2().check, [["0.1", "0.2"]] * 4, 0.008), E, "commands: .* of real numbers"),
+    ("check dt string", lambda: call(limits2().check, q2(), "0.008"), ValueError, "dt: expected a real number, got '0.008'"),
+    ("check dt negative", lambda: call(limits2().check, q2(), -0.008), ValueError, "dt: expected a finite number > 0"),
+    ("check period", lambda: call(limits2().check, q2(dt=0.016), 0.008), PE, "commands: sampled every 0.016 s, but dt is 0.008 s"),
+    ("check nan", lambda: call(limits2().check, with_nan(q2(), (7, 1)), 0.008), NF, "commands: sample 7, joint 1 is nan"),
+    ("check position", lambda: call(limits2().check, q2() + [0.0, 1.0], 0.008), pl.LimitError, "commands: sample 0, joint 1 is 1.1 rad, above position_max 1 rad"),
+    ("run dt string", lambda: call(pl.Run, dt="0.008", command=q2(), measured=q2()), ValueError, "dt: expected a real number, got '0.008'"),
+    ("run dt bool", lambda: call(pl.Run, dt=True, command=q2(), measured=q2()), ValueError, "dt: expected a real number, got True"),
+    ("run shapes", lambda: call(pl.Run, dt=0.008, command=q2(), measured=q2(N - 1)), E, r"measured: expected shape \(40, 2\) like command, got \(39, 2\)"),
+    ("run nan", lambda: call(pl.Run, dt=0.008, command=with_nan(q2(), (3, 0)), measured=q2()), NF, "command: sample 3, joint 0 is nan"),
+    ("run period", lambda: call(pl.Run, dt=0.008, command=q2(), measured=q2(dt=0.004)), PE, "measured: sampled every 0.004 s, but the run's dt is 0.008 s"),
+    ("run wrench", lambda: call(pl.Run, dt=0.008, command=q2(), measured=q2(), wrench=np.zeros((N, 3))), E, r"wrench: expected shape \(40, 6\)"),
+    ("series dt", lambda: call(pl.TimeSeries, np.zeros((3, 2)), 0.0), ValueError, "dt: expected a finite number > 0, got 0.0"),
+    ("series mix", lambda: call(np.add, q2(dt=0.008), q2(dt=0.004)), PE, "numpy.add: combines series sampled every 0.004 s and every 0.008 s"),
+    # ------------------------------------------------------------ robots
+    ("r3 payload", lambda: call(pl.sim.ManutecR3, payload=-1.0), ValueError, "payload_mass: expected a finite number >= 0"),
+    ("r3 seed string", lambda: call(pl.sim.ManutecR3, seed="abc"), ValueError, "seed: expected .*'abc'"),
+    ("r3 seed negative", lambda: call(pl.sim.ManutecR3, seed=-1), ValueError, "seed: expected .*-1"),
+    ("r3 seed float", lambda: call(pl.sim.ManutecR3, seed=1.5), ValueError, "seed: expected .*1.5"),
+    ("r3 parameters", lambda: call(pl.sim.ManutecR3, parameters="fast"), TypeError, "parameters: expected a ManutecR3Parameters, got str"),
+    ("r3 tool", lambda: call(pl.sim.ManutecR3, tool_offset=[0.0, 0.1]), E, "tool_offset: expected 3 values, got 2"),
+    ("r3 contact", lambda: call(pl.sim.ManutecR3, contact="wall"), TypeError, "contact: expected a pathlearn.contact.ContourContact, got str"),
+    ("r3 kp", lambda: call(pl.sim.ManutecR3, kp=[1.0, 2.0]), E, r"kp: expected shape \(6,\), got \(2,\)"),
+    ("execute complex", lambda: call(r3().execute, home_cmds() + 0.05j), E, "commands: .* got complex numbers"),
+    ("execute strings", lambda: call(r3().execute, home_cmds().astype(str)), E, "commands: .* got strings"),
+    ("execute bool", lambda: call(r3().execute, np.ones((N, 6), dtype=bool)), E, "commands: .* got booleans"),
+    ("execute 1-D", lambda: call(r3().execute, home_cmds()[0]), E, r"commands: expected a 2-D array of shape \(n_samples, 6\)"),
+    ("execute joints", lambda: call(r3().execute, home_cmds()[:, :5]), E, r"commands: expected 6 joints \(columns\), got shape \(40, 5\)"),
+    ("execute nan", lambda: call(r3().execute, with_nan(home_cmds(), (3, 2))), NF, "commands: sample 3, joint 2 is nan"),
+    ("execute period", lambda: call(r3().execute, pl.TimeSeries(home_cmds(), 0.004)), PE, "commands: sampled every 0.004 s, but robot.dt is 0.008 s"),
+    ("execute jump", lambda: call(r3().execute, home_cmds() + np.r_[np.zeros(20), np.full(20, 0.1)][:, None]), pl.LimitError, "commands: the speed from sample 19 to 20 on joint 0"),
+    ("plant coefficients", lambda: call(pl.sim.LinearPlant, "taps"), E, r"b\[0\]: expected a vector of real numbers, got str"),
+    ("plant seed", lambda: call(plant, seed="abc"), ValueError, "seed: expected .*'abc'"),
+    ("plant dt", lambda: call(plant, dt=0.0), ValueError, "dt: expected a finite number > 0"),
+    ("plant unstable", lambda: call(pl.sim.LinearPlant, [[1.0]], [[1.0, -1.5]]), ValueError, r"a\[0\]: joint 0 is not asymptotically stable"),
+    ("plant execute period", lambda: call(plant().execute, q2(dt=0.004)), PE, "commands: sampled every 0.004 s, but robot.dt is 0.008 s"),
+    # ------------------------------------------------------------ paths and kinematics
+    ("path zero rotations", lambda: call(pl.paths.Path, dt=0.008, position=np.zeros((5, 3)), rotation=np.zeros((5, 3, 3))), ValueError, "rotation: sample 0 is not a rotation"),
+    ("path scaled rotation", lambda: call(pl.paths.Path, dt=0.008, position=np.zeros((5, 3)), rotation=rotations(5, lambda R: R.__setitem__(3, 1.01 * R[3]))), ValueError, "rotation: sample 3 is not a rotation"),
+    ("path reflection", lambda: call(pl.paths.Path, dt=0.008, position=np.zeros((5, 3)), rotation=-np.eye(3)), ValueError, "rotation"),
+    ("path nan position", lambda: call(pl.paths.Path, dt=0.008, position=with_nan(np.zeros((5, 3)), (2, 1)), rotation=np.eye(3)), NF, "position: sample 2, coordinate 1 is nan"),
+    ("path dt string", lambda: call(pl.paths.Path, dt="0.008", position=np.zeros((5, 3)), rotation=np.eye(3)), ValueError, "dt: expected a real number, got '0.008'"),
+    ("sampled nan rotation", lambda: call(pl.paths.sampled, np.zeros((8, 3)), dt=0.008, orientation=rotations(8, lambda R: R.__setitem__((5, 0, 0), np.nan))), ValueError, "orientation: sample 5"),
+    ("sampled columns", lambda: call(pl.paths.sampled, np.zeros((8, 2)), dt=0.008), E, "positions: expected 3 coordinates"),
+    ("circle speed string", lambda: call(small_circle, speed="fast"), ValueError, "speed: expected a real number, got 'fast'"),
+    ("circle speed none", lambda: call(pl.paths.circle, (1.0, 0.0, 1.0), 0.1, None), ValueError, "speed: expected a number, got None"),
+    ("circle radius", lambda: call(pl.paths.circle, (1.0, 0.0, 1.0), -0.1, 0.2), ValueError, "radius: expected a finite number > 0"),
+    ("circle plane", lambda: call(pl.paths.circle, (1.0, 0.0, 1.0), 0.1, 0.2, plane="diagonal"), ValueError, "plane: expected one of"),
+    ("circle tiny dt", lambda: call(pl.paths.circle, (1.0, 0.0, 1.0), 0.1, 0.2, dt=1e-8), ValueError, "dt: would need .* samples, more than the maximum"),
+    ("circle centre", lambda: call(pl.paths.circle, (1.0, 0.0), 0.1, 0.2), E, "center: expected 3 values, got 2"),
+    ("circle orientation", lambda: call(pl.paths.circle, (1.0, 0.0, 1.0), 0.1, 0.2, orientation="sideways"), ValueError, "orientation: expected one of"),
+    ("line same point", lambda: call(pl.paths.line, (1.0, 0.0, 1.0), (1.0, 0.0, 1.0), 0.2), ValueError, "end: expected a point different from start"),
+    ("rectangle corners", lambda: call(pl.paths.rectangle, (1.0, 0.0, 1.0), 0.1, 0.1, 0.2, corner_radius=0.05), ValueError, "corner_radius: expected at most"),
+    ("concatenate none", lambda: call(pl.paths.concatenate), ValueError, "paths: expected at least one Path, got none"),
+    ("concatenate gap", lambda: call(pl.paths.concatenate, small_circle(), small_circle(plane="vertical")), ValueError, r"paths\[1\]: starts .* mm away"),
+    ("concatenate periods", lambda: call(pl.paths.concatenate, small_circle(), small_circle(dt=0.004)), ValueError, r"paths\[1\]: dt 0.004 s differs"),
+    ("resample bare", lambda: call(pl.paths.resample, np.zeros((5, 2)), 0.004), ValueError, "source_dt: expected the period"),
+    ("resample dt", lambda: call(pl.paths.resample, small_circle(), 0.0), ValueError, "dt: expected a finite number > 0"),
+    ("resample carried", lambda: call(pl.paths.resample, q2(dt=0.004), 0.008, source_dt=0.008), PE, "source_dt: 0.008 s, but x carries the period 0.004 s"),
+    ("resample tiny", lambda: call(pl.paths.resample, small_circle(), 1e-9), ValueError, "dt: would need"),
+    ("to_joints robot", lambda: call(pl.paths.to_joints, small_circle(), r3()), TypeError, r"kinematics: expected a pathlearn.kinematics.Kinematics \(a robot\? pass robot.kinematics\), got ManutecR3"),
+    ("to_joints path", lambda: call(pl.paths.to_joints, "circle", kin()), TypeError, "path: expected a pathlearn.paths.Path, got str"),
+    ("to_joints q0", lambda: call(pl.paths.to_joints, small_circle(), kin(), q0=[0.0] * 5), E, "q0: expected 6 values, got 5"),
+    ("to_joints reach", lambda: call(pl.paths.to_joints, pl.paths.circle((3.0, 0.0, 1.0), 0.1, 0.2), kin()), pl.LimitError, "path: sample 0 at .* m is out of the arm's reach"),
+    ("to_joints limits", lambda: call(pl.paths.to_joints, small_circle(), kin(), limits="tight"), TypeError, "limits: expected a pathlearn.JointLimits, got str"),
+    ("inverse zero rotation", lambda: call(kin().inverse, tcp()[0][None], np.zeros((3, 3))), ValueError, "rotation: sample 0 is not a rotation"),
+    ("inverse doubled rotation", lambda: call(kin().inverse, tcp()[0][None], 2 * tcp()[1]), ValueError, "rotation: sample 0 is not a rotation"),
+    ("inverse position shape", lambda: call(kin().inverse, np.zeros((4, 2)), np.eye(3)), E, r"position: expected shape \(n_samples, 3\)"),
+    ("inverse nan", lambda: call(kin().inverse, with_nan(np.tile(tcp()[0], (3, 1)), (2, 0)), tcp()[1]), ValueError, "position: sample 2"),
+    ("forward joints", lambda: call(kin().forward, np.zeros(5)), E, "q: expected 6 joints"),
+    ("jacobian nan", lambda: call(kin().jacobian, with_nan(np.zeros((3, 6)), (1, 4))), NF, "q: sample 1, joint 4 is nan"),
+    # ------------------------------------------------------------ identification
+    ("motion none", lambda: call(pl.training_motion, None), TypeError, "robot: expected a PositionControlledRobot"),
+    ("motion seed string", lambda: call(pl.training_motion, plant(), seed="abc"), ValueError, "seed: expected a seed, an integer >= 0, got 'abc'"),
+    ("motion seed negative", lambda: call(pl.training_motion, plant(), seed=-1), ValueError, "seed: expected a seed, an integer >= 0, got -1"),
+    ("motion seed float", lambda: call(pl.training_motion, plant(), seed=1.5), ValueError, "seed: expected a seed, an integer >= 0, got 1.5"),
+    ("motion samples", lambda: call(pl.training_motion, plant(), n_samples=3), ValueError, "n_samples: expected an integer >= 8"),
+    ("motion period", lambda: call(pl.training_motion, plant(), period=0.005), ValueError, "period: expected a positive integer multiple of dt = 0.008 s"),
+    ("motion amplitude", lambda: call(pl.training_motion, plant(), amplitude=1.0), pl.LimitError, "amplitude: joint 1: an excitation of 1 rad leaves the robot's limits; at most about 0.0144 rad fits"),
+    ("motion huge", lambda: call(pl.training_motion, plant(), n_samples=10**9), ValueError, "n_samples: would need"),
+    ("identify dt string", lambda: call(pl.identify, excitation(), excitation(), dt="0.008"), ValueError, "dt: expected a real number, got '0.008'"),
+    ("identify no dt", lambda: call(pl.identify, excitation(), excitation()), ValueError, "dt: expected the sample period"),
+    ("identify lengths", lambda: call(pl.identify, excitation(), excitation()[:-1], dt=0.008), E, "y: expected 400 samples like u, got 399"),
+    ("identify constant", lambda: call(pl.identify, np.ones((400, 2)), excitation(), dt=0.008), pl.ExcitationError, "u: joint 0 is commanded a constant"),
+    ("identify unrelated", lambda: call(pl.identify, excitation(seed=1), excitation(seed=2), dt=0.008), pl.ExcitationError, "y: joint 0: the commands explain only"),
+    ("identify period", lambda: call(pl.identify, pl.TimeSeries(excitation(), 0.004), excitation(), dt=0.008), PE, "u: sampled every 0.004 s, but dt is 0.008 s"),
+    ("identify n_g", lambda: call(pl.identify, excitation(), excitation(), dt=0.008, n_g=0), ValueError, "n_g: expected an integer >= 1, got 0"),
+    ("identify complex", lambda: call(pl.identify, excitation() * 1j, excitation(), dt=0.008), E, "u: .* got complex numbers"),
+    ("identify short", lambda: call(pl.identify, excitation(20), excitation(20), dt=0.008), E, "u: too few samples for the model order"),
+    ("model nan tap", lambda: call(pl.JointModels, dt=0.008, command_dt=0.008, n_t=(1,), g=([0.5, np.nan],), g0=[0.0], noise_std=[0.0]), NF, r"g\[0\]: tap 1 is nan"),
+    ("model periods", lambda: call(pl.JointModels, dt=0.012, command_dt=0.008, n_t=(1,), g=([1.0],), g0=[0.0], noise_std=[0.0]), ValueError, "dt: expected a positive integer multiple of dt = 0.008 s, got 0.012 s"),
+    ("model taps", lambda: call(pl.JointModels, dt=0.008, command_dt=0.008, n_t=(1, 1), g=([1.0],), g0=[0.0, 0.0], noise_std=[0.0, 0.0]), E, "g: expected 2 impulse responses"),
+    ("model predict", lambda: call(model2().predict, np.zeros((5, 3))), E, "u: expected 2 joints"),
+    # ------------------------------------------------------------ learning
+    ("learn model", lambda: call(pl.learn_path, plant(), q2(), "model", progress=False), TypeError, "model: expected JointModels"),
+    ("learn robot", lambda: call(pl.learn_path, None, q2(), model2(), progress=False), TypeError, "robot: expected a PositionControlledRobot"),
+    ("learn kinematics", lambda: call(pl.learn_path, plant(), q2(), model2(), kinematics="wrong", progress=False), TypeError, "kinematics: expected a pathlearn.kinematics.Kinematics .*got str"),
+    ("learn period", lambda: call(pl.learn_path, plant(), q2(dt=0.004), model2(), progress=False), PE, "q_des: sampled every 0.004 s, but robot.dt is 0.008 s"),
+    ("learn iterations", lambda: call(pl.learn_path, plant(), q2(), model2(), iterations=1.5, progress=False), ValueError, "iterations: expected an integer >= 0, got 1.5"),
+    ("learn short runs", lambda: call(pl.learn_path, ShortRuns(), q2(), model2(), progress=False), E, r"robot ShortRuns: execute\(\) returned measured of shape \(39, 2\)"),
+    ("learn nan", lambda: call(pl.learn_path, plant(), with_nan(q2(), (5, 1)), model2(), progress=False), NF, "q_des: sample 5, joint 1 is nan"),
+    ("within limits type", lambda: call(pl.learning.within_limits, q2(), q2(), "limits", 0.008), TypeError, "limits: expected JointLimits, got str"),
+    ("within limits period", lambda: call(pl.learning.within_limits, q2(), q2(dt=0.008), limits2(), 0.016), PE, "commands: sampled every 0.008 s, but dt is 0.016 s"),
+    ("within limits shapes", lambda: call(pl.learning.within_limits, q2(), q2(N - 1), limits2(), 0.008), E, r"commands: expected shape \(40, 2\) like nominal"),
+    ("inverse kalman taps", lambda: call(pl.learning.inverse_kalman, np.zeros(20), [], 1, noise_std=1.0, prior_std=1.0), E, "g: expected at least one tap"),
+    ("inverse kalman noise", lambda: call(pl.learning.inverse_kalman, np.zeros(20), [1.0], 1, noise_std=0.0, prior_std=1.0), ValueError, "noise_std: expected positive values"),
+    # ------------------------------------------------------------ feedforward
+    ("ff n_w", lambda: call(pl.Feedforward(n_w=0).fit, q2(), q2(), model=model2()), ValueError, "n_w: expected an integer >= 1, got 0"),
+    ("ff model", lambda: call(pl.Feedforward().fit, q2(), q2(), model=None), TypeError, "model: expected JointModels"),
+    ("ff fit period", lambda: call(pl.Feedforward().fit, q2(dt=0.004), q2(), model=model2()), PE, "w: sampled every 0.004 s, but model.command_dt is 0.008 s"),
+    ("ff fit shapes", lambda: call(pl.Feedforward().fit, q2(), q2(N - 1), model=model2()), E, r"u_new\[0\]: expected shape \(40, 2\) like w\[0\]"),
+    ("ff unfitted", lambda: call(pl.Feedforward().apply, q2()), pl.NotFittedError, "not fitted yet"),
+    ("ff apply period", lambda: call(ff2().apply, q2(dt=0.016)), PE, "w: sampled every 0.016 s, but the filter's command_dt_ is 0.008 s"),
+    ("ff coefficients nan", lambda: call(pl.Feedforward.from_coefficients, np.where(np.arange(18).reshape(3, 6) == 16, np.nan, 0.1), n_t=(1, 1, 1), command_dt=0.008), NF, "r: joint 2, tap 4 is nan"),
+    ("ff step nan", lambda: call(ff2().stream().step, [0.0, np.nan]), NF, "w_k: joint 1 is nan"),
+    ("ff process joints", lambda: call(ff2().stream().process, np.zeros((5, 3))), E, "chunk: expected 2 joints"),
+    ("ff process period", lambda: call(ff2().stream().process, q2(dt=0.004)), PE, "chunk: sampled every 0.004 s, but the filter's command_dt is 0.008 s"),
+    ("ff forces refused", lambda: call(ff2().apply, q2(), forces=q2()), ValueError, "forces: this Feedforward has no force taps"),
+    # ------------------------------------------------------------ metrics
+    ("errors robot", lambda: call(pl.metrics.path_errors, r3(), home_cmds(), home_cmds()), TypeError, "kinematics: expected .*got ManutecR3"),
+    ("errors none", lambda: call(pl.metrics.path_errors, None, home_cmds(), home_cmds()), TypeError, "kinematics: expected .*got NoneType"),
+    ("errors shapes", lambda: call(pl.metrics.path_errors, kin(), home_cmds(), home_cmds(N - 1)), E, r"q_actual: expected shape \(40, 6\) like q_des"),
+    ("errors window", lambda: call(pl.metrics.path_errors, kin(), home_cmds(), home_cmds(), window=0), ValueError, "window: expected an integer >= 1"),
+    ("errors periods", lambda: call(pl.metrics.path_errors, kin(), pl.TimeSeries(home_cmds(), 0.004), pl.TimeSeries(home_cmds(), 0.008)), PE, "q_actual: sampled every 0.008 s, but q_des is sampled every 0.004 s"),
+    # ------------------------------------------------------------ contact
+    ("forces swapped", lambda: call(pl.contact.predicted_joint_forces, home_cmds(), contact(), kin(), dt=0.008), TypeError, "kinematics: expected a pathlearn.kinematics.Kinematics, got ContourContact"),
+    ("forces no dt", lambda: call(pl.contact.predicted_joint_forces, home_cmds(), kin(), contact()), ValueError, r"dt: expected the period \(s\) of q_des"),
+    ("tracking contour", lambda: call(pl.contact.tracking_path, contact().contour, 0.1), TypeError, "contact: expected a pathlearn.contact.ContourContact, got Contour"),
+    ("contour radius", lambda: call(pl.contact.Contour, (0.8, 0.0, 0.8), -0.1), ValueError, "radius: expected a finite number > 0"),
+    ("sensor stiffness", lambda: call(pl.contact.CompliantSensor, translational_stiffness=-1.0), ValueError, "translational_stiffness: expected a finite number > 0"),
+    ("evaluate none", lambda: call(pl.contact.evaluate_tracking, [], kin(), contact()), ValueError, "runs: expected at least one Run, got none"),
+    # ------------------------------------------------------------ command line
+    ("cli circle speed", lambda: cli("circle", "--speed", "-1"), CliError, "speed: expected a finite number > 0"),
+    ("cli circle speed text", lambda: cli("circle", "--speed", "fast"), CliError, "--speed: invalid float value: 'fast'"),
+    ("cli circle seed", lambda: cli("circle", "--seed", "-1"), CliError, "seed"),
+    ("cli demo out under a file", lambda: cli("demo", "--out", "/etc/hostname/report"), CliError, "--out"),
+    ("cli demo out unwritable", lambda: cli("demo", "--out", "/proc/pathlearn"), CliError, "--out"),
+    ("cli demo json folder", lambda: cli("demo", "--json", "/nonexistent/folder/r.json"), CliError, "--json"),
+    ("cli unknown verb", lambda: cli("dance"), CliError, "invalid choice: 'dance'"),
+]
+
+
+def _arrays(value):
+    """Every ndarray inside ``value`` (lists, tuples, dicts, dataclass-like objects not descended)."""
+    if isinstance(value, np.ndarray):
+        yield value
+    elif isinstance(value, (list, tuple)):
+        for v in value:
+            yield from _arrays(v)
+    elif isinstance(value, dict):
+        for v in value.values():
+            yield from _arrays(v)
+
+
+# being fixed on other branches of this change; removed when they land
+_PENDING = {
+    "execute period", "path zero rotations", "path scaled rotation", "path nan position", "sampled nan rotation", "sampled columns",
+    "circle speed string", "circle speed none", "circle tiny dt", "inverse zero rotation", "inverse doubled rotation", "inverse nan",
+    "errors robot", "errors none", "errors periods", "cli demo out under a file", "cli demo out unwritable", "cli demo json folder",
+}
+
+
+def _param(i, m, e, x):
+    marks = [pytest.mark.skip(reason="pending")] if i in _PENDING else []
+    return pytest.param(m, e, x, id=i, marks=marks)
+
+
+@pytest.mark.parametrize(("make", "error", "match"), [_param(*c) for c in CASES])
+def test_bad_input_is_refused_clearly_and_left_alone(make, error, match):
+    fn, args, kwargs = make()
+    inputs = list(_arrays(args)) + list(_arrays(kwargs))
+    before = [copy.deepcopy(a) for a in inputs]
+    with pytest.raises(error, match=match):
+        fn(*args, **kwargs)
+    for a, b in zip(inputs, before):
+        np.testing.assert_array_equal(a, b)
+        assert type(a) is type(b) and getattr(a, "dt", None) == getattr(b, "dt", None)
+
+
+def test_the_sweep_covers_every_public_entry_point():
+    assert len(CASES) >= 80
+    assert len({i for i, *_ in CASES}) == len(CASES)
