@@ -5,9 +5,42 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 import pathlearn as pl
-from pathlearn.errors import LimitError, ShapeError
+from pathlearn.errors import LimitError, NonFiniteError, ShapeError
+from pathlearn.kinematics import serial
 
 HOME = pl.kinematics.MANUTEC_R3_HOME
+DOWNSIDE = pl.paths.ORIENTATIONS["downside"]
+
+
+def _reference_frames(kin, q):
+    """(n, 8, 4, 4): the DH product written out with numpy matrices, one transform at a time."""
+    frames = []
+    for qk in np.atleast_2d(q):
+        T = [np.eye(4)]
+        for i in range(6):
+            th, d, a, al = qk[i] + kin.theta_offset[i], kin.d[i], kin.a[i], kin.alpha[i]
+            Rz = np.array([[np.cos(th), -np.sin(th), 0, 0], [np.sin(th), np.cos(th), 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+            Rx = np.array([[1, 0, 0, 0], [0, np.cos(al), -np.sin(al), 0], [0, np.sin(al), np.cos(al), 0], [0, 0, 0, 1]])
+            shift = np.eye(4)
+            shift[:3, 3] = [a * np.cos(th), a * np.sin(th), d]  # Tz(d) Tx(a) after Rz: in the rotated x
+            T.append(T[-1] @ shift @ Rz @ Rx)
+        tool = np.eye(4)
+        tool[:3, 3] = kin.tool_offset
+        T.append(T[-1] @ tool)
+        frames.append(np.stack(T))
+    return np.stack(frames)
+
+
+def test_frames_match_the_dh_product(r3_kinematics, rng):
+    q = rng.uniform(-3, 3, (50, 6))
+    expected = _reference_frames(r3_kinematics, q)
+    np.testing.assert_allclose(r3_kinematics.frames(q), expected, atol=1e-14)
+    p, R = r3_kinematics.forward(q)
+    np.testing.assert_allclose(p, expected[:, 7, :3, 3], atol=1e-14)
+    np.testing.assert_allclose(R, expected[:, 7, :3, :3], atol=1e-14)
+    np.testing.assert_array_equal(r3_kinematics.position(q), p)
+    np.testing.assert_allclose(r3_kinematics.wrist_centre(q), expected[:, 4, :3, 3], atol=1e-14)
+    np.testing.assert_array_equal(r3_kinematics.frames(q[3]), r3_kinematics.frames(q)[3])
 
 
 def test_zero_pose_matches_published_wrist_centre(r3_kinematics):
@@ -70,18 +103,32 @@ def test_inverse_at_wrist_singularity_keeps_joint4(r3_kinematics):
 
 
 def test_every_branch_reaches_the_same_pose(r3_kinematics):
-    p, R = r3_kinematics.forward(HOME[None])
+    # wrist centre near joint 1's axis (0.05 m behind it): both shoulders, both elbows and both
+    # wrists reach it, eight distinct configurations
+    q0 = np.array([0.3, -0.4, 0.5, 0.6, 0.8, -0.2])
+    p, R = r3_kinematics.forward(q0[None])
+    solutions = []
     for shoulder in (1, -1):
         for elbow in (1, -1):
             for wrist in (1, -1):
-                try:
-                    q = r3_kinematics.inverse(p, R, branch=(shoulder, elbow, wrist))
-                except LimitError:
-                    continue  # that branch cannot reach the pose
+                q = r3_kinematics.inverse(p, R, branch=(shoulder, elbow, wrist))
                 p2, R2 = r3_kinematics.forward(q)
                 np.testing.assert_allclose(p2, p, atol=1e-10)
                 np.testing.assert_allclose(R2, R, atol=1e-10)
                 np.testing.assert_array_equal(r3_kinematics.branch(q[0]), [shoulder, elbow, wrist])
+                solutions.append(q[0])
+    assert len(solutions) == 8
+    gaps = [np.abs(np.angle(np.exp(1j * (a - b)))).max() for i, a in enumerate(solutions) for b in solutions[i + 1 :]]
+    assert min(gaps) > 0.1
+
+
+def test_home_is_out_of_reach_for_the_backward_shoulder(r3_kinematics):
+    p, R = r3_kinematics.forward(HOME[None])
+    for elbow in (1, -1):
+        for wrist in (1, -1):
+            with pytest.raises(LimitError, match="position: sample 0 .* out of the arm's reach"):
+                r3_kinematics.inverse(p, R, branch=(-1, elbow, wrist))
+            r3_kinematics.inverse(p, R, branch=(1, elbow, wrist))
 
 
 def test_unreachable_pose_names_the_sample(r3_kinematics):
@@ -107,6 +154,79 @@ def test_bad_shapes(r3_kinematics):
         r3_kinematics.inverse(np.zeros(3), np.eye(3))
     with pytest.raises(ValueError, match="q: sample 0, joint 1"):
         r3_kinematics.forward(np.array([0, np.nan, 0, 0, 0, 0.0]))
+
+
+@pytest.fixture
+def poses(r3_kinematics):
+    q = np.tile(HOME, (8, 1))
+    q[:, 0] = np.linspace(-0.2, 0.2, 8)
+    return r3_kinematics.forward(q)
+
+
+def test_inverse_names_the_bad_argument_and_sample(r3_kinematics, poses):
+    p, R = poses
+    bad_p = p.copy()
+    bad_p[6, 2] = np.inf
+    with pytest.raises(NonFiniteError, match="position: sample 6, coordinate 2 is inf"):
+        r3_kinematics.inverse(bad_p, R)
+    with pytest.raises(ShapeError, match="position: expected shape"):
+        r3_kinematics.inverse(p[:, :2], R)
+    with pytest.raises(ShapeError, match="position: expected .* of real numbers, got str"):
+        r3_kinematics.inverse("far", R)
+    with pytest.raises(ShapeError, match=r"rotation: expected shape \(3, 3\) or \(8, 3, 3\), got \(7, 3, 3\)"):
+        r3_kinematics.inverse(p, R[:7])
+    bad_R = R.copy()
+    bad_R[4, 1, 0] = np.nan
+    with pytest.raises(NonFiniteError, match=r"rotation: sample 4: element \[1, 0\] is nan"):
+        r3_kinematics.inverse(p, bad_R)
+    with pytest.raises(ValueError, match="branch: expected three signs"):
+        r3_kinematics.inverse(p, R, branch=(1, 2, 1))
+    with pytest.raises(ShapeError, match=r"q_ref: expected shape \(6,\) or \(8, 6\)"):
+        r3_kinematics.inverse(p, R, q_ref=np.tile(HOME, (3, 1)))
+
+
+@pytest.mark.parametrize(
+    "scale, sample, message",
+    [
+        (0.0, 0, r"max \|R\^T R - I\| = 1\b"),  # the zero matrix
+        (1.01, 3, r"max \|R\^T R - I\| = 0.0201"),
+        (2.0, 7, r"max \|R\^T R - I\| = 3\b"),  # today's 'out of reach' for a reachable point
+        (-1.0, 5, r"det R = -1 \(a reflection\)"),
+    ],
+)
+def test_inverse_refuses_matrices_that_are_not_rotations(r3_kinematics, poses, scale, sample, message):
+    p, R = poses
+    bad = R.copy()
+    bad[sample] *= scale
+    with pytest.raises(ValueError, match=rf"rotation: sample {sample}: expected a rotation matrix \(orthonormal to 1e-06, det \+1\), got {message}"):
+        r3_kinematics.inverse(p, bad)
+    with pytest.raises(ValueError, match=rf"^rotation: expected a rotation matrix .* got {message}"):
+        r3_kinematics.inverse(p, scale * DOWNSIDE)
+
+
+def test_rotation_tolerance_is_the_stated_one(r3_kinematics, poses):
+    p, R = poses
+    # R (1 + e): R^T R - I = (2 e + e²) I
+    r3_kinematics.inverse(p, R * (1 + 0.49e-6))
+    with pytest.raises(ValueError, match="rotation: sample 0: expected a rotation matrix"):
+        r3_kinematics.inverse(p, R * (1 + 0.51e-6))
+    assert serial.ROTATION_TOLERANCE == 1e-6
+
+
+def test_inverse_in_chunks_equals_one_pass(r3_kinematics, rng, monkeypatch):
+    q = HOME + rng.uniform(-0.3, 0.3, (200, 6))
+    p, R = r3_kinematics.forward(q)
+    whole = r3_kinematics.inverse(p, R, branch=r3_kinematics.branch(HOME), q_ref=q)
+    monkeypatch.setattr(serial, "_CHUNK", 17)
+    np.testing.assert_array_equal(r3_kinematics.inverse(p, R, branch=r3_kinematics.branch(HOME), q_ref=q), whole)
+    np.testing.assert_allclose(whole, q, atol=1e-8)
+    far, bad_R = p.copy(), R.copy()
+    far[150] = [4.0, 0.0, 1.0]
+    with pytest.raises(LimitError, match="sample 150 at"):  # named by its place in the whole path
+        r3_kinematics.inverse(far, R)
+    bad_R[99] *= 1.01
+    with pytest.raises(ValueError, match="rotation: sample 99:"):
+        r3_kinematics.inverse(p, bad_R)
 
 
 def test_inputs_are_not_modified(r3_kinematics):

@@ -3,7 +3,8 @@
 The arm is described by a classical Denavit-Hartenberg table. World frame at the robot's base,
 z up, x forward (ROS REP 103), metres and radians. Every function is vectorised over samples:
 joint angles come as ``(n_samples, 6)`` (a single ``(6,)`` configuration is also accepted and
-gives unbatched results).
+gives unbatched results). The frames are computed sample by sample in a compiled kernel, so the
+memory needed is that of the results; the inverse works through the samples in chunks.
 """
 
 from __future__ import annotations
@@ -11,14 +12,20 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
-from .._validation import as_signal, as_vector, readonly
-from ..errors import LimitError, ShapeError
+from .._validation import _numeric, as_signal, as_vector, readonly
+from ..errors import LimitError, NonFiniteError, ShapeError
 
 #: |sin q5| below which the wrist counts as singular and joint 4 keeps its reference value.
 _WRIST_SINGULAR = 1e-6
 #: alpha column of the arm layout the analytic inverse supports (PUMA / Manutec / KUKA style).
 _SPHERICAL_WRIST_ALPHA = np.radians([-90.0, 0.0, -90.0, 90.0, -90.0, 0.0])
+#: A rotation matrix is accepted when every element of ``R^T R - I`` is at most this in
+#: magnitude and ``det R > 0`` (then ``|det R - 1| <= 1.5e-6`` too).
+ROTATION_TOLERANCE = 1e-6
+#: Samples per chunk of the checks and the inverse (bounds their temporary arrays to a few MB).
+_CHUNK = 65_536
 
 
 def _batch_q(q) -> tuple[np.ndarray, bool]:
@@ -28,16 +35,91 @@ def _batch_q(q) -> tuple[np.ndarray, bool]:
     return as_signal("q", arr, n_joints=6), False
 
 
-def _dh_transforms(theta: np.ndarray, d: np.ndarray, a: np.ndarray, alpha: np.ndarray) -> np.ndarray:
-    """(n, 4, 4) homogeneous transforms Rz(theta) Tz(d) Tx(a) Rx(alpha) for (n,) angles."""
-    ct, st = np.cos(theta), np.sin(theta)
+@njit(cache=True)
+def _frames_kernel(theta, d, a, alpha, tool, first, last, out):
+    """Frames ``first .. last`` (0 base, 1..6 DH frames, 7 TCP) of every sample into ``out``
+    ``(n, last - first + 1, 4, 4)``, for DH angles ``theta`` (n, 6) rad; DH frame i is frame
+    i - 1 times ``Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``, the TCP the flange moved by ``tool``."""
     ca, sa = np.cos(alpha), np.sin(alpha)
-    out = np.zeros(theta.shape + (4, 4))
-    out[..., 0, 0], out[..., 0, 1], out[..., 0, 2], out[..., 0, 3] = ct, -st * ca, st * sa, a * ct
-    out[..., 1, 0], out[..., 1, 1], out[..., 1, 2], out[..., 1, 3] = st, ct * ca, -ct * sa, a * st
-    out[..., 2, 1], out[..., 2, 2], out[..., 2, 3] = sa, ca, d
-    out[..., 3, 3] = 1.0
-    return out
+    T = np.empty((3, 4))
+    new = np.empty((3, 4))
+    for k in range(theta.shape[0]):
+        T[:] = 0.0
+        T[0, 0] = T[1, 1] = T[2, 2] = 1.0
+        for f in range(last + 1):
+            if 1 <= f <= 6:
+                i = f - 1
+                ct, st = np.cos(theta[k, i]), np.sin(theta[k, i])
+                for r in range(3):
+                    new[r, 0] = T[r, 0] * ct + T[r, 1] * st
+                    new[r, 1] = (T[r, 1] * ct - T[r, 0] * st) * ca[i] + T[r, 2] * sa[i]
+                    new[r, 2] = (T[r, 0] * st - T[r, 1] * ct) * sa[i] + T[r, 2] * ca[i]
+                    new[r, 3] = (T[r, 0] * ct + T[r, 1] * st) * a[i] + T[r, 2] * d[i] + T[r, 3]
+                T[:] = new
+            elif f == 7:
+                for r in range(3):
+                    T[r, 3] += T[r, 0] * tool[0] + T[r, 1] * tool[1] + T[r, 2] * tool[2]
+            if f >= first:
+                m = f - first
+                out[k, m, :3, :] = T
+                out[k, m, 3, :3] = 0.0
+                out[k, m, 3, 3] = 1.0
+
+
+def as_rotation(name: str, value) -> np.ndarray:
+    """One rotation matrix ``(3, 3)``, a fresh copy, checked like :func:`as_rotations`."""
+    R = _numeric(name, value, "a rotation matrix (3, 3)")
+    if R.shape != (3, 3):
+        raise ShapeError(f"{name}: expected a rotation matrix of shape (3, 3), got shape {R.shape}")
+    _check_rotations(name, R[None], 0, single=True)
+    return R
+
+
+def as_rotations(name: str, value, n_samples: int) -> np.ndarray:
+    """Rotation matrices ``(n_samples, 3, 3)`` from ``value``, each finite and proper orthonormal.
+
+    A single ``(3, 3)`` is broadcast to ``n_samples`` as a read-only view. A float64 array comes
+    back as it is (never written, no copy). Raises ``ShapeError`` for the wrong shape or type,
+    ``NonFiniteError`` and ``ValueError`` naming ``name`` and the first bad sample (counted from
+    0): every element of ``R^T R - I`` must be within :data:`ROTATION_TOLERANCE` and ``det R``
+    positive.
+    """
+    if isinstance(value, np.ndarray) and value.dtype.kind in "fiu":
+        R = np.asarray(value, dtype=np.float64)
+    else:
+        R = _numeric(name, value, "rotation matrices")
+    if R.shape == (3, 3):
+        return np.broadcast_to(as_rotation(name, R), (n_samples, 3, 3))
+    if R.shape != (n_samples, 3, 3):
+        raise ShapeError(f"{name}: expected shape (3, 3) or ({n_samples}, 3, 3), got {R.shape}")
+    for lo in range(0, n_samples, _CHUNK):
+        _check_rotations(name, R[lo : lo + _CHUNK], lo, single=False)
+    return R
+
+
+def _check_rotations(name: str, R: np.ndarray, offset: int, *, single: bool) -> None:
+    """Raise naming the first sample of ``R`` (b, 3, 3) (sample ``offset`` first) that is no rotation."""
+    where = name if single else f"{name}: sample {{k}}"
+    finite = np.isfinite(R).all(axis=(1, 2))
+    if not finite.all():
+        k = int(np.argmin(finite))
+        i, j = np.argwhere(~np.isfinite(R[k]))[0]
+        raise NonFiniteError(f"{where.format(k=k + offset)}: element [{i}, {j}] is {R[k, i, j]} (expected a finite rotation matrix)")
+    gram = np.einsum("nji,njk->nik", R, R)
+    gram[:, [0, 1, 2], [0, 1, 2]] -= 1.0
+    error = np.abs(gram).max(axis=(1, 2))
+    det = np.einsum("ni,ni->n", R[:, 0], np.cross(R[:, 1], R[:, 2]))
+    bad = (error > ROTATION_TOLERANCE) | (det <= 0)
+    if bad.any():
+        k = int(np.argmax(bad))
+        if error[k] > ROTATION_TOLERANCE:
+            got = f"max |R^T R - I| = {error[k]:.3g}"
+        else:
+            got = f"det R = {det[k]:.6g} (a reflection)"
+        raise ValueError(
+            f"{where.format(k=k + offset)}: expected a rotation matrix (orthonormal to {ROTATION_TOLERANCE:g}, det +1), "
+            f"got {got}: {np.round(R[k], 4).tolist()}"
+        )
 
 
 @dataclass(frozen=True)
@@ -72,32 +154,36 @@ class Kinematics:
                 object.__setattr__(self, name, readonly(as_vector(name, value, size=6)))
 
     # ------------------------------------------------------------------ forward
+    def _frames(self, qb: np.ndarray, first: int, last: int) -> np.ndarray:
+        """Frames ``first .. last`` of ``(n, 6)`` rad: ``(n, last - first + 1, 4, 4)``."""
+        out = np.empty((qb.shape[0], last - first + 1, 4, 4))
+        _frames_kernel(qb + self.theta_offset, self.d, self.a, self.alpha, self.tool_offset, first, last, out)
+        return out
+
     def frames(self, q) -> np.ndarray:
         """Joint frames: ``(n, 8, 4, 4)``: base, DH frames 1..6, TCP (or ``(8, 4, 4)`` for a (6,) q)."""
         qb, single = _batch_q(q)
-        n = qb.shape[0]
-        out = np.empty((n, 8, 4, 4))
-        out[:, 0] = np.eye(4)
-        A = _dh_transforms(qb + self.theta_offset, self.d, self.a, self.alpha)  # (n, 6, 4, 4)
-        for i in range(6):
-            out[:, i + 1] = out[:, i] @ A[:, i]
-        tool = np.eye(4)
-        tool[:3, 3] = self.tool_offset
-        out[:, 7] = out[:, 6] @ tool
+        out = self._frames(qb, 0, 7)
         return out[0] if single else out
 
     def forward(self, q) -> tuple[np.ndarray, np.ndarray]:
         """TCP pose: position ``(n, 3)`` m and rotation ``(n, 3, 3)`` (tool axes as columns)."""
-        T = self.frames(q)[..., 7, :, :]
-        return T[..., :3, 3].copy(), T[..., :3, :3].copy()
+        qb, single = _batch_q(q)
+        T = self._frames(qb, 7, 7)[:, 0]
+        p, R = T[:, :3, 3].copy(), T[:, :3, :3].copy()
+        return (p[0], R[0]) if single else (p, R)
 
     def position(self, q) -> np.ndarray:
         """TCP position, ``(n, 3)`` m."""
-        return self.forward(q)[0]
+        qb, single = _batch_q(q)
+        p = self._frames(qb, 7, 7)[:, 0, :3, 3].copy()
+        return p[0] if single else p
 
     def wrist_centre(self, q) -> np.ndarray:
         """Intersection of the wrist axes, ``(n, 3)`` m."""
-        return self.frames(q)[..., 4, :3, 3].copy()
+        qb, single = _batch_q(q)
+        wc = self._frames(qb, 4, 4)[:, 0, :3, 3].copy()
+        return wc[0] if single else wc
 
     def jacobian(self, q) -> np.ndarray:
         """Geometric Jacobian of the TCP in the world frame, ``(n, 6, 6)``.
@@ -156,44 +242,62 @@ class Kinematics:
         Parameters
         ----------
         position : (n, 3) m
-        rotation : (n, 3, 3) or (3, 3), tool axes as columns
+        rotation : (n, 3, 3) or (3, 3), tool axes as columns; each a rotation matrix
+            (orthonormal to :data:`ROTATION_TOLERANCE`, det +1)
         branch : (3,) of +-1
             ``(shoulder, elbow, wrist)`` as returned by :meth:`branch`.
         q_ref : (6,) or (n, 6) rad, optional
             Reference configuration: each joint is shifted by multiples of 2 pi to lie nearest
             to it, and at the wrist singularity (``sin q5 = 0``) joint 4 keeps its value.
         name : str
-            What the poses are called in error messages.
+            What the poses are called in reach and range errors.
 
         Raises
         ------
+        ShapeError, NonFiniteError, ValueError
+            A malformed argument, naming it and the first bad sample (from 0).
         LimitError
             A pose out of reach, or outside the joint ranges, naming the sample (and joint).
         """
         self._check_inverse_layout()
-        p = np.array(position, dtype=np.float64)
+        p = _numeric("position", position, "positions (n_samples, 3)")
         if p.ndim != 2 or p.shape[1] != 3:
             raise ShapeError(f"position: expected shape (n_samples, 3), got {p.shape}")
         n = p.shape[0]
-        R = np.array(rotation, dtype=np.float64)
-        if R.shape == (3, 3):
-            R = np.broadcast_to(R, (n, 3, 3))
-        if R.shape != (n, 3, 3):
-            raise ShapeError(f"rotation: expected shape ({n}, 3, 3) or (3, 3), got {R.shape}")
-        if not (np.isfinite(p).all() and np.isfinite(R).all()):
-            k = int(np.argmax(~np.isfinite(p).all(axis=1) | ~np.isfinite(R).all(axis=(1, 2))))
-            raise ValueError(f"position/rotation: sample {k} is not finite")
-        s_sh, s_el, s_wr = (float(b) for b in as_vector("branch", branch, size=3))
+        bad = ~np.isfinite(p)
+        if bad.any():
+            k, j = np.argwhere(bad)[0]
+            raise NonFiniteError(f"position: sample {k}, coordinate {j} is {p[k, j]} (expected a finite number)")
+        R = as_rotations("rotation", rotation, n)
+        signs = as_vector("branch", branch, size=3)
+        if not np.all(np.abs(signs) == 1.0):
+            raise ValueError(f"branch: expected three signs +1 or -1 (shoulder, elbow, wrist), got {signs.tolist()}")
         if q_ref is not None:
-            q_ref = np.broadcast_to(as_vector("q_ref", q_ref, size=6) if np.ndim(q_ref) == 1 else as_signal("q_ref", q_ref, n_joints=6), (n, 6))
+            if np.ndim(q_ref) == 1:
+                q_ref = np.broadcast_to(as_vector("q_ref", q_ref, size=6), (n, 6))
+            else:
+                q_ref = as_signal("q_ref", q_ref, n_joints=6)
+                if q_ref.shape[0] != n:
+                    raise ShapeError(f"q_ref: expected shape (6,) or ({n}, 6) like position, got {q_ref.shape}")
+        q = np.empty((n, 6))
+        for lo in range(0, n, _CHUNK):
+            hi = min(lo + _CHUNK, n)
+            ref = None if q_ref is None else q_ref[lo:hi]
+            q[lo:hi] = self._inverse_chunk(p[lo:hi], R[lo:hi], signs, ref, lo, name)
+        self.check_range(q, name=name)
+        return q
 
+    def _inverse_chunk(self, p, R, signs, q_ref, offset: int, name: str) -> np.ndarray:
+        """:meth:`inverse` of validated poses ``p`` (b, 3), ``R`` (b, 3, 3), samples ``offset`` on."""
+        s_sh, s_el, s_wr = signs
+        b = p.shape[0]
         d1, a1, a2, a3, d4, d6 = self.d[0], self.a[0], self.a[1], self.a[2], self.d[3], self.d[5]
         o = self.theta_offset
         # wrist centre: TCP minus the flange-to-TCP offset and d6 along the tool z axis
         flange_to_tcp = self.tool_offset + np.array([0.0, 0.0, d6])
         wc = p - np.einsum("nij,j->ni", R, flange_to_tcp)
 
-        q = np.empty((n, 6))
+        q = np.zeros((b, 6))
         horiz = np.hypot(wc[:, 0], wc[:, 1])
         q[:, 0] = np.arctan2(s_sh * wc[:, 1], s_sh * wc[:, 0]) - o[0]
         rho = s_sh * horiz - a1  # planar coordinates of the wrist centre from the shoulder
@@ -204,23 +308,23 @@ class Kinematics:
         unreachable = np.abs(cos_psi) > 1 + 1e-12
         if unreachable.any():
             k = int(np.argmax(unreachable))
-            raise LimitError(f"{name}: sample {k} at {np.round(p[k], 4).tolist()} m is out of the arm's reach")
+            raise LimitError(f"{name}: sample {k + offset} at {np.round(p[k], 4).tolist()} m is out of the arm's reach")
         psi = s_el * np.arccos(np.clip(cos_psi, -1.0, 1.0))
         # direction angles are measured from the shoulder's 'up' towards 'forward'
         q2_dir = np.arctan2(rho, eta) - np.arctan2(L * np.sin(psi), a2 + L * np.cos(psi))
         q[:, 1] = q2_dir - (o[1] + np.pi / 2)
         q[:, 2] = psi + delta - (o[2] + np.pi / 2)
 
-        T3 = self.frames(np.column_stack([q[:, :3], np.zeros((n, 3))]))[:, 3]
+        R03 = self._frames(q, 3, 3)[:, 0, :3, :3]  # q4..q6 still zero
         # R36 = R03^T R06 = Rz(q4) Ry(-q5) Rz(q6) for this wrist layout
-        R36 = np.einsum("nji,njk->nik", T3[:, :3, :3], R)  # the tool is not rotated against the flange
+        R36 = np.einsum("nji,njk->nik", R03, R)  # the tool is not rotated against the flange
         c5 = R36[:, 2, 2]
         # |sin q5| from the off-diagonal terms: sqrt(1 - c5²) cannot resolve it below 1e-8
         s5 = s_wr * np.hypot(R36[:, 0, 2], R36[:, 1, 2])
-        q[:, 4] = np.arctan2(s5, c5)
         singular = np.abs(s5) < _WRIST_SINGULAR
         safe = np.where(singular, 1.0, s5)
         q[:, 3] = np.arctan2(-R36[:, 1, 2] / safe, -R36[:, 0, 2] / safe)
+        q[:, 4] = np.arctan2(s5, c5)
         q[:, 5] = np.arctan2(-R36[:, 2, 1] / safe, R36[:, 2, 0] / safe)
         if singular.any():
             # only q4 + q6 (c5 = 1) or q4 - q6 (c5 = -1) is defined: keep q4 from the reference
@@ -230,7 +334,6 @@ class Kinematics:
             q[singular, 5] = np.where(c5[singular] > 0, phi - q4, q4 - phi)
         if q_ref is not None:
             q = q_ref + np.remainder(q - q_ref + np.pi, 2 * np.pi) - np.pi
-        self.check_range(q, name=name)
         return q
 
     def check_range(self, q: np.ndarray, *, name: str) -> None:
