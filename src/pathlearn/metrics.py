@@ -23,9 +23,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from numba import njit
+from scipy.linalg import solve_banded
 
-from ._validation import as_count, as_signal, readonly
+from ._validation import as_count, as_signal, carried_period, check_period, readonly
 from .errors import ShapeError
 
 
@@ -76,31 +77,115 @@ class PathErrors:
         return out
 
 
-def _curve_distance(curve: np.ndarray, points: np.ndarray, centre: np.ndarray, half_width: int) -> tuple[np.ndarray, np.ndarray]:
-    """Distance of each point to the polyline ``curve`` (M, 3), searched over segments
-    ``centre[k] - half_width ... centre[k] + half_width``; returns distances and foot points."""
-    n_seg = curve.shape[0] - 1
-    dist = np.empty(points.shape[0])
-    foot = np.empty_like(points)
-    offsets = np.arange(-half_width, half_width + 1)
-    for lo in range(0, points.shape[0], 256):
-        hi = min(lo + 256, points.shape[0])
-        seg = np.clip(centre[lo:hi, None] + offsets, 0, n_seg - 1)  # (b, w)
-        a, b = curve[seg], curve[seg + 1]
-        ab = b - a
-        x = points[lo:hi, None, :]
-        t = np.clip(np.einsum("bwi,bwi->bw", x - a, ab) / np.maximum(np.einsum("bwi,bwi->bw", ab, ab), 1e-300), 0.0, 1.0)
-        f = a + t[..., None] * ab
-        d = np.linalg.norm(x - f, axis=2)
-        best = np.argmin(d, axis=1)
-        rows = np.arange(hi - lo)
-        dist[lo:hi] = d[rows, best]
-        foot[lo:hi] = f[rows, best]
-    return dist, foot
+#: Samples per block of the nearest-point search: the refined curve of one block (plus the
+#: window either side) is all that is held in memory, a few MB.
+_BLOCK = 4096
+
+
+def _spline_curvatures(y: np.ndarray) -> np.ndarray:
+    """Second derivatives ``(n, m)`` at the knots of the not-a-knot cubic spline through ``y``
+    ``(n, m)`` at unit spacing (scipy's ``CubicSpline`` default: a parabola for 3 knots, a line
+    for 2). With unit spacing not-a-knot gives ``M_1 = y_0 - 2 y_1 + y_2`` (and alike at the end);
+    the interior rows ``M_{i-1} + 4 M_i + M_{i+1} = 6 (y_{i-1} - 2 y_i + y_{i+1})`` are a
+    tridiagonal system."""
+    n = y.shape[0]
+    M = np.zeros_like(y)
+    if n == 3:
+        M[:] = y[0] - 2 * y[1] + y[2]
+    if n < 4:
+        return M
+    d2 = y[:-2] - 2 * y[1:-1] + y[2:]  # (n - 2, m): second differences at knots 1 .. n - 2
+    M[1], M[-2] = d2[0], d2[-1]
+    if n > 4:
+        rhs = 6 * d2[1:-1]
+        rhs[0] -= M[1]
+        rhs[-1] -= M[-2]
+        bands = np.empty((3, n - 4))
+        bands[0], bands[1], bands[2] = 1.0, 4.0, 1.0
+        M[2:-2] = solve_banded((1, 1), bands, rhs, overwrite_b=True, check_finite=False)
+    M[0] = 2 * M[1] - M[2]
+    M[-1] = 2 * M[-2] - M[-3]
+    return M
+
+
+@njit(cache=True)
+def _spline_points(y, M, first, stop, refine):
+    """Spline values at ``s = m / refine`` for ``m = first .. stop - 1``, ``(stop - first, m)``:
+    on knot interval i at ``t = s - i``, ``(1 - t) y_i + t y_(i+1) + ((1 - t)^3 - (1 - t)) M_i / 6
+    + (t^3 - t) M_(i+1) / 6``."""
+    out = np.empty((stop - first, y.shape[1]))
+    for m in range(first, stop):
+        i = min(m // refine, y.shape[0] - 2)
+        t = (m - i * refine) / refine
+        u = 1.0 - t
+        for c in range(y.shape[1]):
+            out[m - first, c] = u * y[i, c] + t * y[i + 1, c] + ((u**3 - u) * M[i, c] + (t**3 - t) * M[i + 1, c]) / 6.0
+    return out
+
+
+@njit(cache=True)
+def _scan(curve, start, point, g_from, g_to, best, best_g, foot):
+    """Segments ``g_from .. g_to`` of ``curve`` (point 0 is curve point ``start``) against ``point``:
+    the nearest so far as ``(distance, segment)``, its foot point in ``foot``; ties go to the lower segment."""
+    x, y, z = point[0], point[1], point[2]
+    for g in range(g_from, g_to + 1):
+        a = g - start
+        ax, ay, az = curve[a, 0], curve[a, 1], curve[a, 2]
+        ux, uy, uz = curve[a + 1, 0] - ax, curve[a + 1, 1] - ay, curve[a + 1, 2] - az
+        t = ((x - ax) * ux + (y - ay) * uy + (z - az) * uz) / max(ux * ux + uy * uy + uz * uz, 1e-300)
+        t = min(max(t, 0.0), 1.0)
+        fx, fy, fz = ax + t * ux, ay + t * uy, az + t * uz
+        d = np.sqrt((x - fx) ** 2 + (y - fy) ** 2 + (z - fz) ** 2)
+        if d < best or (d == best and g < best_g):
+            best, best_g = d, g
+            foot[0], foot[1], foot[2] = fx, fy, fz
+    return best, best_g
+
+
+@njit(cache=True)
+def _nearest(curve, start, refine, window, n_seg, points, k0, p_des, path, trailing):
+    """Distance ``path[b]`` of ``points[b]`` (sample ``k = k0 + b``) from the polyline ``curve``
+    (its point 0 is curve point ``start``, a knot), over segments ``(k - window) refine ..
+    (k + window) refine`` clipped to ``0 .. n_seg - 1``; ``trailing[b] = |p_des[k] - foot|``.
+
+    The ``refine`` segments of each knot interval are skipped together when their bounding
+    sphere lies farther than the best distance so far, which is exact (no closer segment is
+    skipped). The first guess is the interval after the previous sample's nearest one."""
+    n_groups = (curve.shape[0] - 1) // refine
+    group0 = start // refine
+    centre = np.empty((n_groups, 3))
+    radius = np.zeros(n_groups)
+    for j in range(n_groups):
+        for c in range(3):
+            lo, hi = np.inf, -np.inf
+            for r in range(j * refine, (j + 1) * refine + 1):
+                lo, hi = min(lo, curve[r, c]), max(hi, curve[r, c])
+            centre[j, c] = 0.5 * (lo + hi)
+        for r in range(j * refine, (j + 1) * refine + 1):
+            e = (curve[r, 0] - centre[j, 0]) ** 2 + (curve[r, 1] - centre[j, 1]) ** 2 + (curve[r, 2] - centre[j, 2]) ** 2
+            radius[j] = max(radius[j], np.sqrt(e))
+    foot = np.empty(3)
+    guess = min(k0 * refine, n_seg - 1) // refine
+    for b in range(points.shape[0]):
+        k = k0 + b
+        g_lo, g_hi = max(0, (k - window) * refine), min(n_seg - 1, (k + window) * refine)
+        guess = min(max(guess, g_lo // refine), g_hi // refine)
+        best, best_g = _scan(curve, start, points[b], max(g_lo, guess * refine), min(g_hi, guess * refine + refine - 1), np.inf, -1, foot)
+        for grp in range(g_lo // refine, g_hi // refine + 1):
+            j = grp - group0
+            e = (points[b, 0] - centre[j, 0]) ** 2 + (points[b, 1] - centre[j, 1]) ** 2 + (points[b, 2] - centre[j, 2]) ** 2
+            if np.sqrt(e) - radius[j] <= best + 1e-12:
+                best, best_g = _scan(curve, start, points[b], max(g_lo, grp * refine), min(g_hi, grp * refine + refine - 1), best, best_g, foot)
+        path[b] = best
+        trailing[b] = np.sqrt((p_des[k, 0] - foot[0]) ** 2 + (p_des[k, 1] - foot[1]) ** 2 + (p_des[k, 2] - foot[2]) ** 2)
+        guess = best_g // refine + 1
 
 
 def path_errors(kinematics, q_des, q_actual, *, window: int = 64, refine: int = 8) -> PathErrors:
     """Error criteria of ``q_actual`` against ``q_des``, both ``(n_samples, n_joints)`` rad.
+
+    Time and memory grow linearly with ``n_samples``: the refined curve is built and searched
+    block by block.
 
     Parameters
     ----------
@@ -113,6 +198,9 @@ def path_errors(kinematics, q_des, q_actual, *, window: int = 64, refine: int = 
     -------
     PathErrors
     """
+    period = carried_period(q_des)
+    if period is not None:
+        check_period("q_actual", q_actual, period, owner="q_des.dt")
     q_des = as_signal("q_des", q_des, min_samples=2)
     q_actual = as_signal("q_actual", q_actual, n_joints=q_des.shape[1])
     if q_actual.shape != q_des.shape:
@@ -120,15 +208,14 @@ def path_errors(kinematics, q_des, q_actual, *, window: int = 64, refine: int = 
     window = as_count("window", window, minimum=1)
     refine = as_count("refine", refine, minimum=1)
     n = q_des.shape[0]
-    p_des = kinematics.position(q_des)
-    p_act = kinematics.position(q_actual)
-    s = np.arange((n - 1) * refine + 1) / refine
-    q_fine = CubicSpline(np.arange(n), q_des, axis=0)(s)
-    curve = kinematics.position(q_fine)
-    path, foot = _curve_distance(curve, p_act, np.arange(n) * refine, window * refine)
-    return PathErrors(
-        joint=np.abs(q_des - q_actual),
-        pose=np.linalg.norm(p_act - p_des, axis=1),
-        path=path,
-        trailing=np.linalg.norm(p_des - foot, axis=1),
-    )
+    p_des = np.ascontiguousarray(kinematics.position(q_des), dtype=np.float64)
+    p_act = np.ascontiguousarray(kinematics.position(q_actual), dtype=np.float64)
+    M = _spline_curvatures(q_des)
+    path, trailing = np.empty(n), np.empty(n)
+    for lo in range(0, n, _BLOCK):
+        hi = min(lo + _BLOCK, n)
+        first, last = max(0, lo - window), min(n - 2, hi - 1 + window)  # knot intervals searched
+        start = first * refine
+        curve = kinematics.position(_spline_points(q_des, M, start, (last + 1) * refine + 1, refine))
+        _nearest(np.ascontiguousarray(curve, dtype=np.float64), start, refine, window, (n - 1) * refine, p_act[lo:hi], lo, p_des, path[lo:hi], trailing[lo:hi])
+    return PathErrors(joint=np.abs(q_des - q_actual), pose=np.linalg.norm(p_act - p_des, axis=1), path=path, trailing=trailing)
