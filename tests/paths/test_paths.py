@@ -122,3 +122,111 @@ def test_to_joints_names_sample_and_joint_outside_limits(centre):
         pl.paths.to_joints(path, kin, q0=HOME, limits=slow)
     with pytest.raises(LimitError, match="out of the arm's reach"):
         pl.paths.to_joints(pl.paths.circle(center=(3.0, 0, 1.0), radius=0.1, speed=0.2), kin)
+
+
+@pytest.fixture
+def short_line():
+    p = np.zeros((10, 3))
+    p[:, 0] = np.linspace(1.0, 1.1, 10)
+    return p
+
+
+def test_every_rotation_of_a_path_is_checked(short_line):
+    R = pl.paths.ORIENTATIONS["downside"]
+    with pytest.raises(ValueError, match=r"rotation: sample 0: expected a rotation matrix \(orthonormal to 1e-06, det \+1\), got max \|R\^T R - I\| = 1\b"):
+        pl.paths.Path(dt=0.008, position=short_line, rotation=np.zeros((10, 3, 3)))
+    scaled = np.tile(R, (10, 1, 1))
+    scaled[4] *= 1.01
+    with pytest.raises(ValueError, match=r"rotation: sample 4: .* got max \|R\^T R - I\| = 0.0201"):
+        pl.paths.Path(dt=0.008, position=short_line, rotation=scaled)
+    with pytest.raises(ValueError, match=r"orientation: sample 4: .* = 0.0201"):
+        pl.paths.sampled(short_line, dt=0.008, orientation=scaled)
+    reflected = np.tile(R, (10, 1, 1))
+    reflected[9] = -reflected[9]
+    with pytest.raises(ValueError, match=r"orientation: sample 9: .* det R = -1 \(a reflection\)"):
+        pl.paths.sampled(short_line, dt=0.008, orientation=reflected)
+    with pytest.raises(ValueError, match=r"^orientation: expected a rotation matrix .* = 0.0201"):
+        pl.paths.sampled(short_line, dt=0.008, orientation=1.01 * R)
+    with pytest.raises(ShapeError, match=r"orientation: expected shape \(3, 3\) or \(10, 3, 3\), got \(9, 3, 3\)"):
+        pl.paths.sampled(short_line, dt=0.008, orientation=np.tile(R, (9, 1, 1)))
+
+
+def test_non_finite_orientation_names_its_sample(short_line):
+    R = np.tile(pl.paths.ORIENTATIONS["upside"], (10, 1, 1))
+    R[5, 2, 1] = np.nan
+    before = R.copy()
+    with pytest.raises(NonFiniteError, match=r"orientation: sample 5: element \[2, 1\] is nan"):
+        pl.paths.sampled(short_line, dt=0.008, orientation=R)
+    np.testing.assert_array_equal(R, before)
+
+
+def test_valid_rotations_are_kept(short_line, rng):
+    # per-sample rotations, slightly off orthonormal within the tolerance, are stored as given
+    angles = np.linspace(0.0, 1.0, 10)
+    R = np.zeros((10, 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = np.cos(angles), -np.sin(angles), np.sin(angles), np.cos(angles), 1.0
+    R *= 1 + 4e-7
+    path = pl.paths.sampled(short_line, dt=0.008, orientation=R)
+    np.testing.assert_array_equal(path.rotation, R)
+    assert not path.rotation.flags.writeable and not np.shares_memory(path.rotation, R)
+    constant = pl.paths.sampled(short_line, dt=0.008, orientation="upside")
+    np.testing.assert_array_equal(constant.rotation, np.tile(pl.paths.ORIENTATIONS["upside"], (10, 1, 1)))
+    assert not constant.rotation.flags.writeable
+
+
+def test_too_many_samples_are_refused_before_allocating():
+    import tracemalloc
+
+    tracemalloc.start()
+    with pytest.raises(ValueError, match=r"dt: would need 3.34e\+08 samples for 3.342 s of motion every 1e-08 s, more than the maximum 1e\+07"):
+        pl.paths.circle(center=(1, 0, 1), radius=0.1, speed=0.2, dt=1e-8)
+    with pytest.raises(ValueError, match=r"settle: would need 1.25e\+10 samples"):
+        pl.paths.line((1, 0, 1), (1.1, 0, 1), speed=0.2, settle=1e8)
+    with pytest.raises(ValueError, match="dt: would need"):
+        pl.paths.cycloidal_profile(1.0, 1.0, 1.0, 1e-300)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 10e6  # bytes: none of the arrays was allocated
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, message",
+    [
+        (dict(speed="fast"), ValueError, "speed: expected a real number, got 'fast'"),
+        (dict(speed=None), ValueError, "speed: expected a number, got None"),
+        (dict(speed=0.2, accel="high"), ValueError, "accel: expected a real number"),
+        (dict(speed=0.2, dt=None), ValueError, "dt: expected a number, got None"),
+        (dict(speed=0.2, start_angle="north"), ValueError, "start_angle: expected a finite angle in rad, got 'north'"),
+        (dict(speed=0.2, clockwise=1), TypeError, "clockwise: expected True or False, got 1"),
+        (dict(speed=0.2, name=5), TypeError, "name: expected a str or None, got int"),
+        (dict(speed=0.2, orientation=None), TypeError, "orientation: expected one of"),
+        (dict(speed=0.2, turns="two"), ValueError, "turns: expected a real number"),
+    ],
+)
+def test_bad_circle_arguments_are_named(kwargs, error, message):
+    with pytest.raises(error, match=message):
+        pl.paths.circle(center=(1, 0, 1), radius=0.1, **kwargs)
+
+
+def test_bad_line_and_rectangle_arguments_are_named():
+    with pytest.raises(ValueError, match="speed: expected a real number, got 'fast'"):
+        pl.paths.line((1, 0, 1), (1.1, 0, 1), speed="fast")
+    with pytest.raises(ValueError, match="speed: expected a number, got None"):
+        pl.paths.rectangle((1, 0, 1), 0.3, 0.2, speed=None)
+    with pytest.raises(TypeError, match="name: expected a str"):
+        pl.paths.Path(dt=0.008, position=np.zeros((2, 3)), rotation="downside", name=3)
+
+
+@pytest.mark.parametrize("shape", [pl.paths.circle, pl.paths.line, pl.paths.rectangle])
+def test_docstrings_state_the_default_period(shape):
+    import inspect
+
+    assert inspect.signature(shape).parameters["dt"].default == 0.008
+    doc = " ".join(shape.__doc__.split())
+    assert "dt : float, s, default 0.008" in doc and "must be the period of the robot that will follow the path (``robot.dt``)" in doc
+    assert "resampling is explicit" in doc
+
+
+def test_profile_docstring_states_the_robot_period():
+    doc = " ".join(pl.paths.cycloidal_profile.__doc__.split())
+    assert "default 0.008 s" in doc and "it must be the robot's command period ``robot.dt``" in doc

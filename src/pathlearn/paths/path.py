@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import as_signal, check_dt, readonly
-from ..errors import ShapeError
+from ..kinematics.serial import as_rotation, as_rotations
 
 #: Constant tool orientations (tool axes as columns), as in the paper's figures.
 ORIENTATIONS = {
@@ -19,16 +19,16 @@ ORIENTATIONS = {
 
 
 def orientation_matrix(orientation) -> np.ndarray:
-    """A rotation (3, 3) from ``"downside"``, ``"upside"`` or a rotation matrix."""
+    """A rotation (3, 3) from ``"downside"``, ``"upside"`` or a rotation matrix (orthonormal to
+    :data:`pathlearn.kinematics.serial.ROTATION_TOLERANCE`, det +1)."""
     if isinstance(orientation, str):
         try:
             return ORIENTATIONS[orientation].copy()
         except KeyError:
             raise ValueError(f"orientation: expected one of {sorted(ORIENTATIONS)} or a (3, 3) rotation, got {orientation!r}") from None
-    R = np.array(orientation, dtype=np.float64)
-    if R.shape != (3, 3) or not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
-        raise ValueError(f"orientation: expected a proper rotation matrix of shape (3, 3), got {np.array2string(R, precision=3)}")
-    return R
+    if orientation is None:
+        raise TypeError(f"orientation: expected one of {sorted(ORIENTATIONS)} or a (3, 3) rotation, got None")
+    return as_rotation("orientation", orientation)
 
 
 @dataclass(frozen=True)
@@ -49,16 +49,14 @@ class Path:
     name: str = "path"
 
     def __post_init__(self):
+        if not isinstance(self.name, str):
+            raise TypeError(f"name: expected a str, got {type(self.name).__name__}")
         object.__setattr__(self, "dt", check_dt("dt", self.dt))
         p = as_signal("position", self.position, n_joints=3, min_samples=2)
-        R = np.array(self.rotation, dtype=np.float64)
-        if R.shape == (3, 3):
-            R = np.broadcast_to(orientation_matrix(R), (p.shape[0], 3, 3))
-        if R.shape != (p.shape[0], 3, 3):
-            raise ShapeError(f"rotation: expected shape ({p.shape[0]}, 3, 3) or (3, 3), got {R.shape}")
-        as_signal("rotation", R.reshape(p.shape[0], 9))  # NaN/inf, naming the sample
+        R = as_rotations("rotation", self.rotation, p.shape[0])
         object.__setattr__(self, "position", readonly(p))
-        object.__setattr__(self, "rotation", readonly(R))
+        # one constant rotation stays a read-only broadcast view of its own copy (no n x 9 floats)
+        object.__setattr__(self, "rotation", R if R.strides[0] == 0 else readonly(R))
 
     @property
     def n_samples(self) -> int:
@@ -84,13 +82,11 @@ def sampled(positions, *, dt: float, orientation="downside", name: str = "sample
     """A path from off-line programmed TCP positions ``(n_samples, 3)`` m taken every ``dt`` s.
 
     ``orientation`` is ``"downside"``, ``"upside"``, one rotation ``(3, 3)`` or one per sample
-    ``(n_samples, 3, 3)``.
+    ``(n_samples, 3, 3)``, each a rotation matrix (a bad one is named by its sample, from 0).
+    ``dt`` must be the period of the robot that will follow the path (``robot.dt``).
     """
     p = as_signal("positions", positions, n_joints=3, min_samples=2)
-    R = np.array(orientation, dtype=np.float64) if not isinstance(orientation, str) else orientation_matrix(orientation)
-    if R.ndim == 3:
-        for k in range(R.shape[0]):
-            orientation_matrix(R[k])
+    R = orientation_matrix(orientation) if isinstance(orientation, str) or orientation is None else as_rotations("orientation", orientation, p.shape[0])
     return Path(dt=dt, position=p, rotation=R, name=name)
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validation import as_positive
+from .._validation import as_positive, check_samples
 
 
 def cycloidal_profile(length: float, speed: float, accel: float, dt: float) -> np.ndarray:
@@ -13,7 +13,27 @@ def cycloidal_profile(length: float, speed: float, accel: float, dt: float) -> n
     Speed rises along a cycloid ``v(t) = v (t/T - sin(2 pi t/T) / 2 pi)`` over ``T = 2 v / accel``
     (peak acceleration ``accel``, bounded jerk ``2 pi accel / T``), cruises at ``speed`` and falls
     symmetrically. When ``length`` is too short to reach ``speed`` the cruise speed is lowered.
-    The last sample is exactly ``length``; returns ``(n_samples,)`` m.
+    The last sample is exactly ``length``.
+
+    Parameters
+    ----------
+    length : float, m
+    speed : float, m/s
+    accel : float, m/s²
+    dt : float, s
+        Sample period, no default here; the path shapes pass theirs (default 0.008 s, the
+        Manutec r3's). For a robot path it must be the robot's command period ``robot.dt``: a
+        path at another period is refused downstream, and resampling is explicit.
+
+    Returns
+    -------
+    (n_samples,) m
+
+    Raises
+    ------
+    ValueError
+        A non-positive or non-numeric argument, or more than
+        :data:`pathlearn._validation.MAX_SAMPLES` samples (refused before allocating).
     """
     length = as_positive("length", length)
     speed = as_positive("speed", speed)
@@ -25,7 +45,8 @@ def cycloidal_profile(length: float, speed: float, accel: float, dt: float) -> n
     ramp = speed * T / 2.0
     cruise = (length - 2.0 * ramp) / speed
     total = 2.0 * T + cruise
-    t = np.arange(int(np.ceil(total / dt)) + 1) * dt
+    n = check_samples("dt", np.ceil(total / dt) + 1, what=f"samples for {total:.4g} s of motion every {dt:g} s")
+    t = np.arange(n) * dt
 
     def ramp_up(tau):
         x = np.clip(tau, 0.0, T) / T

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validation import as_positive, as_vector, check_dt
+from .._validation import as_positive, as_vector, check_dt, check_samples
 from .path import Path, orientation_matrix
 from .profile import cycloidal_profile
 
@@ -105,12 +105,19 @@ def corner_reach(min_radius: float) -> float:
     return float(x[-1])
 
 
+def _timing(speed, accel, dt, settle, name) -> tuple[float, float, float, float]:
+    """The shapes' common arguments, checked (before anything is built)."""
+    if name is not None and not isinstance(name, str):
+        raise TypeError(f"name: expected a str or None, got {type(name).__name__}")
+    return as_positive("speed", speed), as_positive("accel", accel), check_dt("dt", dt), as_positive("settle", settle, allow_zero=True)
+
+
 def _traverse(curve: _Curve, *, speed, accel, dt, settle, orientation, name) -> Path:
-    dt = check_dt("dt", dt)
-    settle = as_positive("settle", settle, allow_zero=True)
+    R = orientation_matrix(orientation)
     s = cycloidal_profile(curve.length, speed, accel, dt)
-    s = np.concatenate([s, np.full(int(round(settle / dt)), s[-1])])
-    return Path(dt=dt, position=curve(s), rotation=orientation_matrix(orientation), name=name)
+    n_settle = check_samples("settle", s.size + np.round(settle / dt), what=f"samples with {settle:g} s at rest every {dt:g} s") - s.size
+    s = np.concatenate([s, np.full(n_settle, s[-1])])
+    return Path(dt=dt, position=curve(s), rotation=R, name=name)
 
 
 def circle(
@@ -128,16 +135,40 @@ def circle(
     settle: float = 0.5,
     name: str | None = None,
 ) -> Path:
-    """A circle of ``radius`` m around ``center`` (3,) m at ``speed`` m/s.
+    """A circle of ``radius`` m around ``center`` (3,) m at ``speed`` m/s, sampled every ``dt`` s.
 
-    ``plane``: ``"horizontal"`` (xy), ``"vertical"`` (yz, facing the robot) or ``"xz"``; the
-    start point is at ``start_angle`` rad measured from the plane's first axis towards its
-    second; ``accel`` m/s² is the peak tangential acceleration of the start and stop ramps.
+    Parameters
+    ----------
+    center : (3,) m
+    radius : float, m
+    speed : float, m/s, cruise speed along the circle
+    plane : ``"horizontal"`` (xy), ``"vertical"`` (yz, facing the robot) or ``"xz"``
+    turns : float, > 0
+    start_angle : float, rad
+        Start point, measured from the plane's first axis towards its second.
+    clockwise : bool
+    orientation : ``"downside"``, ``"upside"`` or a rotation (3, 3), constant along the path
+    accel : float, m/s²
+        Peak tangential acceleration of the rest-to-rest speed profile's ramps.
+    dt : float, s, default 0.008
+        Sample period: 8 ms, the Manutec r3's command period. It must be the period of the
+        robot that will follow the path (``robot.dt``): a path at another period is refused
+        downstream, and resampling is explicit. More than
+        :data:`pathlearn._validation.MAX_SAMPLES` samples are refused before allocating.
+    settle : float, s
+        Time at rest at the last point, appended.
+    name : str, optional
+        For tables and plots; default built from the arguments.
     """
+    speed, accel, dt, settle = _timing(speed, accel, dt, settle, name)
     c = as_vector("center", center, size=3)
     r = as_positive("radius", radius)
     turns = as_positive("turns", turns)
     e1, e2 = _plane_axes(plane)
+    if isinstance(start_angle, (bool, np.bool_)) or not isinstance(start_angle, (int, float, np.integer, np.floating)) or not np.isfinite(start_angle):
+        raise ValueError(f"start_angle: expected a finite angle in rad, got {start_angle!r}")
+    if not isinstance(clockwise, (bool, np.bool_)):
+        raise TypeError(f"clockwise: expected True or False, got {clockwise!r}")
     sweep = 2 * np.pi * turns * (-1.0 if clockwise else 1.0)
     curve = _Curve().arc(c, r, e1, e2, float(start_angle), sweep)
     label = name or f"{plane} circle r={r * 1e3:.0f} mm at {speed * 1e3:.0f} mm/s"
@@ -147,7 +178,26 @@ def circle(
 def line(
     start, end, speed: float, *, orientation="downside", accel: float = 2.0, dt: float = 0.008, settle: float = 0.5, name: str | None = None
 ) -> Path:
-    """A straight line from ``start`` to ``end`` (3,) m at ``speed`` m/s."""
+    """A straight line from ``start`` to ``end`` (3,) m at ``speed`` m/s, sampled every ``dt`` s.
+
+    Parameters
+    ----------
+    start, end : (3,) m, different points
+    speed : float, m/s, cruise speed
+    orientation : ``"downside"``, ``"upside"`` or a rotation (3, 3), constant along the path
+    accel : float, m/s²
+        Peak tangential acceleration of the rest-to-rest speed profile's ramps.
+    dt : float, s, default 0.008
+        Sample period: 8 ms, the Manutec r3's command period. It must be the period of the
+        robot that will follow the path (``robot.dt``): a path at another period is refused
+        downstream, and resampling is explicit. More than
+        :data:`pathlearn._validation.MAX_SAMPLES` samples are refused before allocating.
+    settle : float, s
+        Time at rest at the last point, appended.
+    name : str, optional
+        For tables and plots; default built from the arguments.
+    """
+    speed, accel, dt, settle = _timing(speed, accel, dt, settle, name)
     a, b = as_vector("start", start, size=3), as_vector("end", end, size=3)
     if np.linalg.norm(b - a) == 0:
         raise ValueError("end: expected a point different from start, got the same point")
@@ -170,14 +220,35 @@ def rectangle(
     name: str | None = None,
 ) -> Path:
     """A rectangle ``width`` x ``height`` m (along the plane's first and second axis), once round
-    counter-clockwise from the middle of its first edge.
+    counter-clockwise from the middle of its first edge, sampled every ``dt`` s.
 
     Its corners are curvature-continuous blends (a pair of clothoids each) whose smallest radius
     of curvature is ``corner_radius`` m: the centripetal acceleration rises smoothly to
     ``speed² / corner_radius`` instead of jumping, which a learned correction could only follow
     with a spike in joint acceleration. A blend starts :func:`corner_reach` (about 1.9 times
     ``corner_radius``) before the vertex.
+
+    Parameters
+    ----------
+    center : (3,) m
+    width, height : float, m
+    speed : float, m/s, cruise speed
+    corner_radius : float, m
+    plane : ``"horizontal"`` (xy), ``"vertical"`` (yz) or ``"xz"``
+    orientation : ``"downside"``, ``"upside"`` or a rotation (3, 3), constant along the path
+    accel : float, m/s²
+        Peak tangential acceleration of the rest-to-rest speed profile's ramps.
+    dt : float, s, default 0.008
+        Sample period: 8 ms, the Manutec r3's command period. It must be the period of the
+        robot that will follow the path (``robot.dt``): a path at another period is refused
+        downstream, and resampling is explicit. More than
+        :data:`pathlearn._validation.MAX_SAMPLES` samples are refused before allocating.
+    settle : float, s
+        Time at rest at the last point, appended.
+    name : str, optional
+        For tables and plots; default built from the arguments.
     """
+    speed, accel, dt, settle = _timing(speed, accel, dt, settle, name)
     c = as_vector("center", center, size=3)
     w, h = as_positive("width", width), as_positive("height", height)
     rc = as_positive("corner_radius", corner_radius)
@@ -198,3 +269,4 @@ def rectangle(
     curve.line(point, start)
     label = name or f"{plane} rectangle {w * 1e3:.0f}x{h * 1e3:.0f} mm at {speed * 1e3:.0f} mm/s"
     return _traverse(curve, speed=speed, accel=accel, dt=dt, settle=settle, orientation=orientation, name=label)
+
