@@ -255,3 +255,29 @@ def test_a_flip_through_the_base_axis_is_named_a_singularity(r3_kinematics):
     line = pl.paths.line((0.3, 0.0, p0[2]), (-0.3, 0.0, p0[2]), 0.1, settle=0.0)
     with pytest.raises(LimitError, match="jumps .* near a singularity"):
         pl.paths.to_joints(line, r3_kinematics, q0=HOME)
+
+
+def test_forward_in_chunks_equals_one_pass(r3_kinematics, rng, monkeypatch):
+    q = rng.uniform(-3, 3, (50, 6))
+    p, R = r3_kinematics.forward(q)
+    frames, wc = r3_kinematics.frames(q), r3_kinematics.wrist_centre(q)
+    monkeypatch.setattr(serial, "_CHUNK", 7)
+    p7, R7 = r3_kinematics.forward(q)
+    np.testing.assert_array_equal(p7, p)
+    np.testing.assert_array_equal(R7, R)
+    np.testing.assert_array_equal(r3_kinematics.position(q), p)
+    np.testing.assert_array_equal(r3_kinematics.wrist_centre(q), wc)
+    np.testing.assert_array_equal(frames[:, 7, :3, 3], p)
+
+
+def test_joint_ranges_name_the_sample_across_chunks(monkeypatch):
+    kin = pl.kinematics.manutec_r3_kinematics(position_min=np.full(6, -2.0), position_max=np.full(6, 2.0))
+    monkeypatch.setattr(serial, "_CHUNK", 3)
+    q = np.tile(HOME, (8, 1))
+    q[7, 1] = -2.5
+    q[4, 2] = 2.1
+    with pytest.raises(LimitError, match="sample 7, joint 1 needs -2.5000 rad, below"):  # below is checked first
+        kin.check_range(q, name="q")
+    q[7, 1] = 0.0
+    with pytest.raises(LimitError, match="sample 4, joint 2 needs 2.1000 rad, above"):
+        kin.check_range(q, name="q")

@@ -166,23 +166,33 @@ class Kinematics:
         out = self._frames(qb, 0, 7)
         return out[0] if single else out
 
+    def _frame(self, qb: np.ndarray, f: int, with_rotation: bool) -> tuple[np.ndarray, np.ndarray | None]:
+        """Origin ``(n, 3)`` m and (optionally) rotation ``(n, 3, 3)`` of frame ``f``, in chunks."""
+        n = qb.shape[0]
+        p, R = np.empty((n, 3)), np.empty((n, 3, 3)) if with_rotation else None
+        for lo in range(0, n, _CHUNK):
+            T = self._frames(qb[lo : lo + _CHUNK], f, f)[:, 0]
+            p[lo : lo + _CHUNK] = T[:, :3, 3]
+            if with_rotation:
+                R[lo : lo + _CHUNK] = T[:, :3, :3]
+        return p, R
+
     def forward(self, q) -> tuple[np.ndarray, np.ndarray]:
         """TCP pose: position ``(n, 3)`` m and rotation ``(n, 3, 3)`` (tool axes as columns)."""
         qb, single = _batch_q(q)
-        T = self._frames(qb, 7, 7)[:, 0]
-        p, R = T[:, :3, 3].copy(), T[:, :3, :3].copy()
+        p, R = self._frame(qb, 7, with_rotation=True)
         return (p[0], R[0]) if single else (p, R)
 
     def position(self, q) -> np.ndarray:
         """TCP position, ``(n, 3)`` m."""
         qb, single = _batch_q(q)
-        p = self._frames(qb, 7, 7)[:, 0, :3, 3].copy()
+        p = self._frame(qb, 7, with_rotation=False)[0]
         return p[0] if single else p
 
     def wrist_centre(self, q) -> np.ndarray:
         """Intersection of the wrist axes, ``(n, 3)`` m."""
         qb, single = _batch_q(q)
-        wc = self._frames(qb, 4, 4)[:, 0, :3, 3].copy()
+        wc = self._frame(qb, 4, with_rotation=False)[0]
         return wc[0] if single else wc
 
     def jacobian(self, q) -> np.ndarray:
@@ -341,7 +351,9 @@ class Kinematics:
         for bound, sign, word in ((self.position_min, -1.0, "below"), (self.position_max, 1.0, "above")):
             if bound is None:
                 continue
-            bad = sign * (q - bound) > 1e-9
-            if bad.any():
-                k, j = np.argwhere(bad)[0]
-                raise LimitError(f"{name}: sample {k}, joint {j} needs {q[k, j]:.4f} rad, {word} its range limit {bound[j]:.4f} rad")
+            for lo in range(0, q.shape[0], _CHUNK):
+                bad = sign * (q[lo : lo + _CHUNK] - bound) > 1e-9
+                if bad.any():
+                    k, j = np.argwhere(bad)[0]
+                    k += lo
+                    raise LimitError(f"{name}: sample {k}, joint {j} needs {q[k, j]:.4f} rad, {word} its range limit {bound[j]:.4f} rad")
