@@ -8,9 +8,9 @@ through the forward kinematics:
 - Cartesian pose error ``|p_act(k) - p_des(k)|``, m: the distance between the desired and the
   actual TCP at the same instant;
 - path error, m: the distance of ``p_act(k)`` from the desired curve (the part of the pose error
-  normal to the motion); the curve is the desired joint trajectory interpolated by cubic splines
-  (``refine`` points per sample) and mapped through the kinematics, searched within ``window``
-  samples of k;
+  normal to the motion); the curve is the desired joint trajectory interpolated by not-a-knot
+  cubic splines (``refine`` points per sample) and mapped through the kinematics, searched
+  within ``window`` samples of k;
 - trailing error, m: the distance along the motion, ``|p_des(k) - f(k)|`` with ``f(k)`` the
   point of the curve nearest to ``p_act(k)``. A pure time lag on a circle is all trailing error
   and no path error.
@@ -24,7 +24,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from scipy.linalg import solve_banded
 
 from ._validation import as_count, as_signal, carried_period, check_period, readonly
 from .errors import ShapeError
@@ -82,35 +81,43 @@ class PathErrors:
 _BLOCK = 4096
 
 
-def _spline_curvatures(y: np.ndarray) -> np.ndarray:
-    """Second derivatives ``(n, m)`` at the knots of the not-a-knot cubic spline through ``y``
-    ``(n, m)`` at unit spacing (scipy's ``CubicSpline`` default: a parabola for 3 knots, a line
-    for 2). With unit spacing not-a-knot gives ``M_1 = y_0 - 2 y_1 + y_2`` (and alike at the end);
-    the interior rows ``M_{i-1} + 4 M_i + M_{i+1} = 6 (y_{i-1} - 2 y_i + y_{i+1})`` are a
-    tridiagonal system."""
-    n = y.shape[0]
-    M = np.zeros_like(y)
+@njit(cache=True)
+def _spline_curvatures(y):
+    """Second derivatives ``(n, n_joints)`` at the knots of the not-a-knot cubic spline through
+    ``y`` ``(n, n_joints)`` at unit spacing (scipy's ``CubicSpline`` default: a parabola for 3
+    knots, a line for 2). With unit spacing not-a-knot gives ``M_1 = y_0 - 2 y_1 + y_2`` (and
+    alike at the end); the rows ``M_(i-1) + 4 M_i + M_(i+1) = 6 (y_(i-1) - 2 y_i + y_(i+1))``,
+    i = 2 .. n - 3, are a tridiagonal system, solved by forward sweep and back substitution."""
+    n, m = y.shape
+    M = np.zeros((n, m))
     if n == 3:
-        M[:] = y[0] - 2 * y[1] + y[2]
+        for c in range(m):
+            M[:, c] = y[0, c] - 2.0 * y[1, c] + y[2, c]
     if n < 4:
         return M
-    d2 = y[:-2] - 2 * y[1:-1] + y[2:]  # (n - 2, m): second differences at knots 1 .. n - 2
-    M[1], M[-2] = d2[0], d2[-1]
-    if n > 4:
-        rhs = 6 * d2[1:-1]
-        rhs[0] -= M[1]
-        rhs[-1] -= M[-2]
-        bands = np.empty((3, n - 4))
-        bands[0], bands[1], bands[2] = 1.0, 4.0, 1.0
-        M[2:-2] = solve_banded((1, 1), bands, rhs, overwrite_b=True, check_finite=False)
-    M[0] = 2 * M[1] - M[2]
-    M[-1] = 2 * M[-2] - M[-3]
+    scale = np.empty(n)  # the sweep's super-diagonal 1 / pivot, the same for every joint
+    for c in range(m):
+        M[1, c] = y[0, c] - 2.0 * y[1, c] + y[2, c]
+        M[n - 2, c] = y[n - 3, c] - 2.0 * y[n - 2, c] + y[n - 1, c]
+        for i in range(2, n - 2):
+            r = 6.0 * (y[i - 1, c] - 2.0 * y[i, c] + y[i + 1, c])
+            if i == 2:
+                r -= M[1, c]
+            if i == n - 3:
+                r -= M[n - 2, c]
+            pivot = 4.0 if i == 2 else 4.0 - scale[i - 1]
+            scale[i] = 1.0 / pivot
+            M[i, c] = (r if i == 2 else r - M[i - 1, c]) / pivot
+        for i in range(n - 4, 1, -1):
+            M[i, c] -= scale[i] * M[i + 1, c]
+        M[0, c] = 2.0 * M[1, c] - M[2, c]
+        M[n - 1, c] = 2.0 * M[n - 2, c] - M[n - 3, c]
     return M
 
 
 @njit(cache=True)
 def _spline_points(y, M, first, stop, refine):
-    """Spline values at ``s = m / refine`` for ``m = first .. stop - 1``, ``(stop - first, m)``:
+    """Spline values ``(stop - first, n_joints)`` at ``s = m / refine`` for ``m = first .. stop - 1``:
     on knot interval i at ``t = s - i``, ``(1 - t) y_i + t y_(i+1) + ((1 - t)^3 - (1 - t)) M_i / 6
     + (t^3 - t) M_(i+1) / 6``."""
     out = np.empty((stop - first, y.shape[1]))
@@ -184,8 +191,8 @@ def _nearest(curve, start, refine, window, n_seg, points, k0, p_des, path, trail
 def path_errors(kinematics, q_des, q_actual, *, window: int = 64, refine: int = 8) -> PathErrors:
     """Error criteria of ``q_actual`` against ``q_des``, both ``(n_samples, n_joints)`` rad.
 
-    Time and memory grow linearly with ``n_samples``: the refined curve is built and searched
-    block by block.
+    Time and memory grow linearly with ``n_samples`` (the refined curve is built and searched
+    block by block), about 250 bytes per sample and joint.
 
     Parameters
     ----------
@@ -207,9 +214,16 @@ def path_errors(kinematics, q_des, q_actual, *, window: int = 64, refine: int = 
         raise ShapeError(f"q_actual: expected shape {q_des.shape} like q_des, got {q_actual.shape}")
     window = as_count("window", window, minimum=1)
     refine = as_count("refine", refine, minimum=1)
-    n = q_des.shape[0]
     p_des = np.ascontiguousarray(kinematics.position(q_des), dtype=np.float64)
     p_act = np.ascontiguousarray(kinematics.position(q_actual), dtype=np.float64)
+    path, trailing = _curve_errors(kinematics, q_des, p_act, p_des, window, refine)
+    joint = np.abs(np.subtract(q_des, q_actual, out=q_actual), out=q_actual)  # q_actual is our own copy
+    return PathErrors(joint=joint, pose=np.linalg.norm(p_act - p_des, axis=1), path=path, trailing=trailing)
+
+
+def _curve_errors(kinematics, q_des, p_act, p_des, window: int, refine: int) -> tuple[np.ndarray, np.ndarray]:
+    """Path and trailing errors ``(n,)`` m, the refined curve built and searched block by block."""
+    n = q_des.shape[0]
     M = _spline_curvatures(q_des)
     path, trailing = np.empty(n), np.empty(n)
     for lo in range(0, n, _BLOCK):
@@ -218,4 +232,4 @@ def path_errors(kinematics, q_des, q_actual, *, window: int = 64, refine: int = 
         start = first * refine
         curve = kinematics.position(_spline_points(q_des, M, start, (last + 1) * refine + 1, refine))
         _nearest(np.ascontiguousarray(curve, dtype=np.float64), start, refine, window, (n - 1) * refine, p_act[lo:hi], lo, p_des, path[lo:hi], trailing[lo:hi])
-    return PathErrors(joint=np.abs(q_des - q_actual), pose=np.linalg.norm(p_act - p_des, axis=1), path=path, trailing=trailing)
+    return path, trailing

@@ -119,7 +119,7 @@ def test_polar_arm_hand_cases():
     np.testing.assert_allclose(err.joint, np.tile([0.0, 1e-3], (200, 1)), atol=1e-15)
 
 
-@pytest.mark.parametrize("n", [2, 3, 4, 5, 6, 50])
+@pytest.mark.parametrize("n", [2, 3, 4, 5, 6, 50, 2000])
 def test_spline_is_scipys_not_a_knot_spline(n, rng):
     y = rng.standard_normal((n, 6))
     refine = 5
