@@ -176,18 +176,18 @@ CASES = [
     ("plant unstable", lambda: call(pl.sim.LinearPlant, [[1.0]], [[1.0, -1.5]]), ValueError, r"a\[0\]: joint 0 is not asymptotically stable"),
     ("plant execute period", lambda: call(plant().execute, q2(dt=0.004)), PE, "commands: sampled every 0.004 s, but robot.dt is 0.008 s"),
     # ------------------------------------------------------------ paths and kinematics
-    ("path zero rotations", lambda: call(pl.paths.Path, dt=0.008, position=np.zeros((5, 3)), rotation=np.zeros((5, 3, 3))), ValueError, "rotation: sample 0 is not a rotation"),
-    ("path scaled rotation", lambda: call(pl.paths.Path, dt=0.008, position=np.zeros((5, 3)), rotation=rotations(5, lambda R: R.__setitem__(3, 1.01 * R[3]))), ValueError, "rotation: sample 3 is not a rotation"),
-    ("path reflection", lambda: call(pl.paths.Path, dt=0.008, position=np.zeros((5, 3)), rotation=-np.eye(3)), ValueError, "rotation"),
+    ("path zero rotations", lambda: call(pl.paths.Path, dt=0.008, position=np.zeros((5, 3)), rotation=np.zeros((5, 3, 3))), ValueError, r"rotation: sample 0: expected a rotation matrix \(orthonormal to 1e-06, det \+1\), got max \|R\^T R - I\| = 1"),
+    ("path scaled rotation", lambda: call(pl.paths.Path, dt=0.008, position=np.zeros((5, 3)), rotation=rotations(5, lambda R: R.__setitem__(3, 1.01 * R[3]))), ValueError, r"rotation: sample 3: expected a rotation matrix .* = 0.0201"),
+    ("path reflection", lambda: call(pl.paths.Path, dt=0.008, position=np.zeros((5, 3)), rotation=-np.eye(3)), ValueError, r"rotation: expected a rotation matrix .*det R = -1 \(a reflection\)"),
     ("path nan position", lambda: call(pl.paths.Path, dt=0.008, position=with_nan(np.zeros((5, 3)), (2, 1)), rotation=np.eye(3)), NF, "position: sample 2, coordinate 1 is nan"),
     ("path dt string", lambda: call(pl.paths.Path, dt="0.008", position=np.zeros((5, 3)), rotation=np.eye(3)), ValueError, "dt: expected a real number, got '0.008'"),
-    ("sampled nan rotation", lambda: call(pl.paths.sampled, np.zeros((8, 3)), dt=0.008, orientation=rotations(8, lambda R: R.__setitem__((5, 0, 0), np.nan))), ValueError, "orientation: sample 5"),
+    ("sampled nan rotation", lambda: call(pl.paths.sampled, np.zeros((8, 3)), dt=0.008, orientation=rotations(8, lambda R: R.__setitem__((5, 0, 0), np.nan))), NF, r"orientation: sample 5: element \[0, 0\] is nan"),
     ("sampled columns", lambda: call(pl.paths.sampled, np.zeros((8, 2)), dt=0.008), E, "positions: expected 3 coordinates"),
-    ("circle speed string", lambda: call(small_circle, speed="fast"), ValueError, "speed: expected a real number, got 'fast'"),
+    ("circle speed string", lambda: call(pl.paths.circle, (1.0, 0.0, 1.0), 0.1, "fast"), ValueError, "speed: expected a real number, got 'fast'"),
     ("circle speed none", lambda: call(pl.paths.circle, (1.0, 0.0, 1.0), 0.1, None), ValueError, "speed: expected a number, got None"),
     ("circle radius", lambda: call(pl.paths.circle, (1.0, 0.0, 1.0), -0.1, 0.2), ValueError, "radius: expected a finite number > 0"),
     ("circle plane", lambda: call(pl.paths.circle, (1.0, 0.0, 1.0), 0.1, 0.2, plane="diagonal"), ValueError, "plane: expected one of"),
-    ("circle tiny dt", lambda: call(pl.paths.circle, (1.0, 0.0, 1.0), 0.1, 0.2, dt=1e-8), ValueError, "dt: would need .* samples, more than the maximum"),
+    ("circle tiny dt", lambda: call(pl.paths.circle, (1.0, 0.0, 1.0), 0.1, 0.2, dt=1e-8), ValueError, "dt: would need 3.34e\\+08 samples .* more than the maximum 1e\\+07"),
     ("circle centre", lambda: call(pl.paths.circle, (1.0, 0.0), 0.1, 0.2), E, "center: expected 3 values, got 2"),
     ("circle orientation", lambda: call(pl.paths.circle, (1.0, 0.0, 1.0), 0.1, 0.2, orientation="sideways"), ValueError, "orientation: expected one of"),
     ("line same point", lambda: call(pl.paths.line, (1.0, 0.0, 1.0), (1.0, 0.0, 1.0), 0.2), ValueError, "end: expected a point different from start"),
@@ -204,8 +204,9 @@ CASES = [
     ("to_joints q0", lambda: call(pl.paths.to_joints, small_circle(), kin(), q0=[0.0] * 5), E, "q0: expected 6 values, got 5"),
     ("to_joints reach", lambda: call(pl.paths.to_joints, pl.paths.circle((3.0, 0.0, 1.0), 0.1, 0.2), kin()), pl.LimitError, "path: sample 0 at .* m is out of the arm's reach"),
     ("to_joints limits", lambda: call(pl.paths.to_joints, small_circle(), kin(), limits="tight"), TypeError, "limits: expected a pathlearn.JointLimits, got str"),
-    ("inverse zero rotation", lambda: call(kin().inverse, tcp()[0][None], np.zeros((3, 3))), ValueError, "rotation: sample 0 is not a rotation"),
-    ("inverse doubled rotation", lambda: call(kin().inverse, tcp()[0][None], 2 * tcp()[1]), ValueError, "rotation: sample 0 is not a rotation"),
+    ("inverse zero rotation", lambda: call(kin().inverse, tcp()[0][None], np.zeros((3, 3))), ValueError, r"rotation: expected a rotation matrix .*= 1:"),
+    ("inverse doubled rotation", lambda: call(kin().inverse, tcp()[0][None], 2 * tcp()[1]), ValueError, r"rotation: expected a rotation matrix .*= 3:"),
+    ("inverse nan rotation", lambda: call(kin().inverse, np.tile(tcp()[0], (3, 1)), np.stack([tcp()[1]] * 2 + [with_nan(tcp()[1], (1, 2))])), NF, r"rotation: sample 2: element \[1, 2\] is nan"),
     ("inverse position shape", lambda: call(kin().inverse, np.zeros((4, 2)), np.eye(3)), E, r"position: expected shape \(n_samples, 3\)"),
     ("inverse nan", lambda: call(kin().inverse, with_nan(np.tile(tcp()[0], (3, 1)), (2, 0)), tcp()[1]), ValueError, "position: sample 2"),
     ("forward joints", lambda: call(kin().forward, np.zeros(5)), E, "q: expected 6 joints"),
@@ -262,7 +263,7 @@ CASES = [
     ("errors none", lambda: call(pl.metrics.path_errors, None, home_cmds(), home_cmds()), TypeError, "kinematics: expected .*got NoneType"),
     ("errors shapes", lambda: call(pl.metrics.path_errors, kin(), home_cmds(), home_cmds(N - 1)), E, r"q_actual: expected shape \(40, 6\) like q_des"),
     ("errors window", lambda: call(pl.metrics.path_errors, kin(), home_cmds(), home_cmds(), window=0), ValueError, "window: expected an integer >= 1"),
-    ("errors periods", lambda: call(pl.metrics.path_errors, kin(), pl.TimeSeries(home_cmds(), 0.004), pl.TimeSeries(home_cmds(), 0.008)), PE, "q_actual: sampled every 0.008 s, but q_des is sampled every 0.004 s"),
+    ("errors periods", lambda: call(pl.metrics.path_errors, kin(), pl.TimeSeries(home_cmds(), 0.004), pl.TimeSeries(home_cmds(), 0.008)), PE, "q_actual: sampled every 0.008 s, but q_des.dt is 0.004 s"),
     # ------------------------------------------------------------ contact
     ("forces swapped", lambda: call(pl.contact.predicted_joint_forces, home_cmds(), contact(), kin(), dt=0.008), TypeError, "kinematics: expected a pathlearn.kinematics.Kinematics, got ContourContact"),
     ("forces no dt", lambda: call(pl.contact.predicted_joint_forces, home_cmds(), kin(), contact()), ValueError, r"dt: expected the period \(s\) of q_des"),
@@ -295,9 +296,7 @@ def _arrays(value):
 
 # being fixed on other branches of this change; removed when they land
 _PENDING = {
-    "execute period", "path zero rotations", "path scaled rotation", "path nan position", "sampled nan rotation", "sampled columns",
-    "circle speed string", "circle speed none", "circle tiny dt", "inverse zero rotation", "inverse doubled rotation", "inverse nan",
-    "errors robot", "errors none", "errors periods", "cli demo out under a file", "cli demo out unwritable", "cli demo json folder",
+    "execute period", "cli demo out under a file", "cli demo out unwritable", "cli demo json folder",
 }
 
 

@@ -36,6 +36,69 @@ def _numeric(name: str, value, expected: str) -> np.ndarray:
     return np.array(probe, dtype=np.float64, copy=True)
 
 
+#: A rotation matrix is accepted when every element of ``R^T R - I`` is at most this in
+#: magnitude and ``det R > 0`` (then ``|det R - 1| <= 1.5e-6`` too).
+ROTATION_TOLERANCE = 1e-6
+#: Rotations checked per chunk (bounds the temporaries to a few MB).
+_ROTATION_CHUNK = 65_536
+
+
+def as_rotation(name: str, value) -> np.ndarray:
+    """One rotation matrix ``(3, 3)``, a fresh copy, checked like :func:`as_rotations`."""
+    R = _numeric(name, value, "a rotation matrix (3, 3)")
+    if R.shape != (3, 3):
+        raise ShapeError(f"{name}: expected a rotation matrix of shape (3, 3), got shape {R.shape}")
+    _check_rotations(name, R[None], 0, single=True)
+    return R
+
+
+def as_rotations(name: str, value, n_samples: int) -> np.ndarray:
+    """Rotation matrices ``(n_samples, 3, 3)`` from ``value``, each finite and proper orthonormal.
+
+    A single ``(3, 3)`` is broadcast to ``n_samples`` as a read-only view. A float64 array comes
+    back as it is (never written, no copy). Raises ``ShapeError`` for the wrong shape or type,
+    ``NonFiniteError`` and ``ValueError`` naming ``name`` and the first bad sample (counted from
+    0): every element of ``R^T R - I`` must be within :data:`ROTATION_TOLERANCE` and ``det R``
+    positive.
+    """
+    if isinstance(value, np.ndarray) and value.dtype.kind in "fiu":
+        R = np.asarray(value, dtype=np.float64)
+    else:
+        R = _numeric(name, value, "rotation matrices")
+    if R.shape == (3, 3):
+        return np.broadcast_to(as_rotation(name, R), (n_samples, 3, 3))
+    if R.shape != (n_samples, 3, 3):
+        raise ShapeError(f"{name}: expected shape (3, 3) or ({n_samples}, 3, 3), got {R.shape}")
+    for lo in range(0, n_samples, _ROTATION_CHUNK):
+        _check_rotations(name, R[lo : lo + _ROTATION_CHUNK], lo, single=False)
+    return R
+
+
+def _check_rotations(name: str, R: np.ndarray, offset: int, *, single: bool) -> None:
+    """Raise naming the first sample of ``R`` (b, 3, 3) (sample ``offset`` first) that is no rotation."""
+    where = name if single else f"{name}: sample {{k}}"
+    finite = np.isfinite(R).all(axis=(1, 2))
+    if not finite.all():
+        k = int(np.argmin(finite))
+        i, j = np.argwhere(~np.isfinite(R[k]))[0]
+        raise NonFiniteError(f"{where.format(k=k + offset)}: element [{i}, {j}] is {R[k, i, j]} (expected a finite rotation matrix)")
+    gram = np.einsum("nji,njk->nik", R, R)
+    gram[:, [0, 1, 2], [0, 1, 2]] -= 1.0
+    error = np.abs(gram).max(axis=(1, 2))
+    det = np.einsum("ni,ni->n", R[:, 0], np.cross(R[:, 1], R[:, 2]))
+    bad = (error > ROTATION_TOLERANCE) | (det <= 0)
+    if bad.any():
+        k = int(np.argmax(bad))
+        if error[k] > ROTATION_TOLERANCE:
+            got = f"max |R^T R - I| = {error[k]:.3g}"
+        else:
+            got = f"det R = {det[k]:.6g} (a reflection)"
+        raise ValueError(
+            f"{where.format(k=k + offset)}: expected a rotation matrix (orthonormal to {ROTATION_TOLERANCE:g}, det +1), "
+            f"got {got}: {np.round(R[k], 4).tolist()}"
+        )
+
+
 def _first_bad(mask: np.ndarray) -> tuple[int, ...]:
     return tuple(int(i) for i in np.argwhere(mask)[0])
 

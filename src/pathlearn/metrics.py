@@ -205,6 +205,9 @@ def path_errors(kinematics, q_des, q_actual, *, window: int = 64, refine: int = 
     -------
     PathErrors
     """
+    if not callable(getattr(kinematics, "position", None)):
+        hint = " (a robot? pass robot.kinematics)" if hasattr(kinematics, "execute") else ""
+        raise TypeError(f"kinematics: expected a pathlearn.kinematics.Kinematics (with position(q)){hint}, got {type(kinematics).__name__}")
     period = carried_period(q_des)
     if period is not None:
         check_period("q_actual", q_actual, period, owner="q_des.dt")

@@ -6,6 +6,7 @@ from hypothesis.extra.numpy import arrays
 
 import pathlearn as pl
 from pathlearn.errors import LimitError, NonFiniteError, ShapeError
+from pathlearn import _validation as validation
 from pathlearn.kinematics import serial
 
 HOME = pl.kinematics.MANUTEC_R3_HOME
@@ -210,7 +211,7 @@ def test_rotation_tolerance_is_the_stated_one(r3_kinematics, poses):
     r3_kinematics.inverse(p, R * (1 + 0.49e-6))
     with pytest.raises(ValueError, match="rotation: sample 0: expected a rotation matrix"):
         r3_kinematics.inverse(p, R * (1 + 0.51e-6))
-    assert serial.ROTATION_TOLERANCE == 1e-6
+    assert validation.ROTATION_TOLERANCE == 1e-6
 
 
 def test_inverse_in_chunks_equals_one_pass(r3_kinematics, rng, monkeypatch):

@@ -83,7 +83,7 @@ def test_concatenate_requires_continuity(centre):
 
 
 def test_bad_path_input():
-    with pytest.raises(NonFiniteError, match="positions: sample 1, joint 2"):
+    with pytest.raises(NonFiniteError, match="positions: sample 1, coordinate 2"):
         pl.paths.sampled([[0, 0, 0], [0, 0, np.nan]], dt=0.008)
     with pytest.raises(ShapeError, match="positions: expected 3 joints"):
         pl.paths.sampled(np.zeros((4, 2)), dt=0.008)

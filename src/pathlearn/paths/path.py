@@ -6,8 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import as_signal, check_dt, readonly
-from ..kinematics.serial import as_rotation, as_rotations
+from .._validation import as_rotation, as_rotations, as_signal, check_dt, readonly
 
 #: Constant tool orientations (tool axes as columns), as in the paper's figures.
 ORIENTATIONS = {
@@ -20,7 +19,7 @@ ORIENTATIONS = {
 
 def orientation_matrix(orientation) -> np.ndarray:
     """A rotation (3, 3) from ``"downside"``, ``"upside"`` or a rotation matrix (orthonormal to
-    :data:`pathlearn.kinematics.serial.ROTATION_TOLERANCE`, det +1)."""
+    :data:`pathlearn._validation.ROTATION_TOLERANCE`, det +1)."""
     if isinstance(orientation, str):
         try:
             return ORIENTATIONS[orientation].copy()
@@ -52,7 +51,7 @@ class Path:
         if not isinstance(self.name, str):
             raise TypeError(f"name: expected a str, got {type(self.name).__name__}")
         object.__setattr__(self, "dt", check_dt("dt", self.dt))
-        p = as_signal("position", self.position, n_joints=3, min_samples=2)
+        p = as_signal("position", self.position, n_joints=3, min_samples=2, column="coordinate")
         R = as_rotations("rotation", self.rotation, p.shape[0])
         object.__setattr__(self, "position", readonly(p))
         # one constant rotation stays a read-only broadcast view of its own copy (no n x 9 floats)
@@ -85,7 +84,7 @@ def sampled(positions, *, dt: float, orientation="downside", name: str = "sample
     ``(n_samples, 3, 3)``, each a rotation matrix (a bad one is named by its sample, from 0).
     ``dt`` must be the period of the robot that will follow the path (``robot.dt``).
     """
-    p = as_signal("positions", positions, n_joints=3, min_samples=2)
+    p = as_signal("positions", positions, n_joints=3, min_samples=2, column="coordinate")
     R = orientation_matrix(orientation) if isinstance(orientation, str) or orientation is None else as_rotations("orientation", orientation, p.shape[0])
     return Path(dt=dt, position=p, rotation=R, name=name)
 
