@@ -85,7 +85,7 @@ def test_concatenate_requires_continuity(centre):
 def test_bad_path_input():
     with pytest.raises(NonFiniteError, match="positions: sample 1, coordinate 2"):
         pl.paths.sampled([[0, 0, 0], [0, 0, np.nan]], dt=0.008)
-    with pytest.raises(ShapeError, match="positions: expected 3 joints"):
+    with pytest.raises(ShapeError, match="positions: expected 3 coordinates"):
         pl.paths.sampled(np.zeros((4, 2)), dt=0.008)
     with pytest.raises(ValueError, match="plane: expected one of"):
         pl.paths.circle(center=(1, 0, 1), radius=0.1, speed=0.2, plane="diagonal")
