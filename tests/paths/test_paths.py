@@ -230,3 +230,18 @@ def test_docstrings_state_the_default_period(shape):
 def test_profile_docstring_states_the_robot_period():
     doc = " ".join(pl.paths.cycloidal_profile.__doc__.split())
     assert "default 0.008 s" in doc and "it must be the robot's command period ``robot.dt``" in doc
+
+
+def test_unwrapping_in_chunks_equals_one_pass_and_names_the_jump(monkeypatch):
+    from pathlearn.paths import joints
+
+    rng = np.random.default_rng(0)
+    wrapped = np.angle(np.exp(1j * np.cumsum(rng.normal(0.0, 0.05, (2500, 6)), axis=0)))
+    monkeypatch.setattr(joints, "_CHUNK", 1000)  # three chunks
+    q = wrapped.copy()
+    joints._unwrap_in_place(q)
+    np.testing.assert_allclose(q, np.unwrap(wrapped, axis=0), rtol=0, atol=1e-12)
+    jumped = np.unwrap(wrapped, axis=0)
+    jumped[1500:, 4] += 1.0
+    with pytest.raises(pl.LimitError, match="path: joint 4 jumps by 1.0.* rad from sample 1499 to 1500"):
+        joints._unwrap_in_place(jumped)

@@ -41,7 +41,7 @@ _LOG_RATIO, _LOG_SMOOTH = (-6.0, 14.0), (-2.0, 10.0)
 _START, _FIRST_STEP, _LAST_STEP = (4.0, 3.0), 2.0, 0.25
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _inverse_kalman(e, weight, g, n_t, prior_precision, curvature_precision):
     """Kernel: posterior mean for P0⁻¹ = prior_precision · I + curvature_precision · D₂ᵀD₂ and
     measurement weights ``weight`` (N,) or (1,) for all samples alike.

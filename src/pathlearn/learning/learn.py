@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 from tqdm.auto import tqdm
 
@@ -24,8 +27,11 @@ _MIN_STEP = 2.0**-8
 
 def _corrections(error: np.ndarray, model: JointModels, stride: int, starts: list) -> list:
     """Maximum-evidence correction of every joint from errors (N, n_joints) at the command period,
-    each search started from the previous choice of that joint."""
-    return [choose_prior(error[::stride, j], model.g[j], model.n_t[j], start=starts[j]) for j in range(model.n_joints)]
+    each search started from the previous choice of that joint. The joints are independent and
+    their solver releases the GIL: they run on all cores, with the same results as one by one."""
+    with ThreadPoolExecutor(max_workers=min(model.n_joints, os.cpu_count() or 1)) as pool:
+        jobs = [pool.submit(choose_prior, error[::stride, j], model.g[j], model.n_t[j], start=starts[j]) for j in range(model.n_joints)]
+        return [job.result() for job in jobs]
 
 
 def _checked_run(robot, run, commands: np.ndarray) -> Run:

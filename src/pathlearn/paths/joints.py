@@ -11,6 +11,29 @@ from ..kinematics import Kinematics
 from .path import Path
 
 
+#: Samples per chunk of the unwrapping and the jump check (bounds their temporaries to a few MB).
+_CHUNK = 65_536
+#: rad, largest change of a joint between two samples that is not a jump through a singularity.
+_MAX_STEP = 0.5
+
+
+def _unwrap_in_place(q: np.ndarray) -> None:
+    """``np.unwrap(q, axis=0)`` chunk by chunk, written into ``q``; raise ``LimitError`` at a jump.
+
+    Each chunk is unwrapped behind the previous chunk's last (unwrapped) row, which gives the
+    same result as one pass (exactly so for a path of one chunk).
+    """
+    for lo in range(0, q.shape[0], _CHUNK):
+        start = max(lo - 1, 0)
+        block = np.unwrap(q[start : lo + _CHUNK], axis=0)
+        step = np.abs(np.diff(block, axis=0))
+        if step.size and step.max() > _MAX_STEP:
+            k, j = np.argwhere(step > _MAX_STEP)[0]
+            k += start
+            raise LimitError(f"path: joint {j} jumps by {step[k - start, j]:.3f} rad from sample {k} to {k + 1} (the path passes near a singularity)")
+        q[start : lo + _CHUNK] = block
+
+
 def to_joints(path: Path, kinematics: Kinematics, q0=None, *, limits: JointLimits | None = None) -> TimeSeries:
     """Joint angles ``(n_samples, 6)`` rad following ``path``, carrying its period ``path.dt``.
 
@@ -48,12 +71,8 @@ def to_joints(path: Path, kinematics: Kinematics, q0=None, *, limits: JointLimit
         branch = kinematics.branch(q_ref)
     first = kinematics.inverse(path.position[:1], path.rotation[:1], branch=branch, q_ref=q_ref, name="path")
     q = kinematics.inverse(path.position, path.rotation, branch=branch, q_ref=first[0], name="path")
-    q = np.unwrap(q, axis=0)
+    _unwrap_in_place(q)
     q += first[0] - q[0]
-    step = np.abs(np.diff(q, axis=0))
-    if step.size and step.max() > 0.5:
-        k, j = np.argwhere(step > 0.5)[0]
-        raise LimitError(f"path: joint {j} jumps by {step[k, j]:.3f} rad from sample {k} to {k + 1} (the path passes near a singularity)")
     kinematics.check_range(q, name="path")
     if limits is not None:
         limits.check(q, path.dt, name="path")
