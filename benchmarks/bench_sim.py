@@ -36,7 +36,7 @@ def main(duration: float = 10.0, repeats: int = 5) -> None:
     commands = robot.home + 0.3 * np.sin(2 * np.pi * 0.3 * t[:, None] + phase) * (1 - np.cos(2 * np.pi * t[:, None] / duration)) / 2
     times = _timings(lambda: robot.execute(commands), repeats)
     best = times.min()
-    steps = (len(t) - 1) * robot.parameters.servo_substeps
+    steps = (len(t) - 1) * robot.parameters.substeps
     print(f"warm-up (JIT compile or cache load): {warm_up:.2f} s")
     print(f"{duration:g} s six-axis run, {steps} servo steps: best {best * 1e3:.1f} ms, median {np.median(times) * 1e3:.1f} ms")
     print(f"real-time factor: {duration / best:.0f}x ({best / steps * 1e6:.2f} us per 1 ms servo step)")
@@ -48,7 +48,7 @@ def main(duration: float = 10.0, repeats: int = 5) -> None:
     q_des = pl.paths.to_joints(pl.contact.tracking_path(contact, 0.1), touching.kinematics, q0=touching.home)
     touching.execute(q_des[:3])
     span = (len(q_des) - 1) * robot.dt
-    steps = (len(q_des) - 1) * robot.parameters.servo_substeps
+    steps = (len(q_des) - 1) * robot.parameters.substeps
     for label, r in (("without contact", robot), ("with contact", touching)):
         best = _timings(lambda r=r: r.execute(q_des), repeats).min()
         print(f"{span:.2f} s contour tracking at 100 mm/s {label}: best {best * 1e3:.1f} ms, real-time factor {span / best:.0f}x ({best / steps * 1e6:.2f} us per servo step)")

@@ -51,24 +51,27 @@ def test_is_a_position_controlled_robot(robot):
 def test_overrides_reach_the_parameters():
     base = ManutecR3Parameters()
     robot = ManutecR3(
-        base.replace(ks=0.4), payload=5.0, seed=3, kp=10.0, dead_time=1, encoder_counts=4000, noise=1e-5, tool_offset=(0, 0, 0.1)
+        base.replace(ks=0.4), payload=5.0, seed=3, dt=0.004, kp=10.0, dead_time=0.02, encoder_counts=4000, noise=1e-5, tool_offset=(0, 0, 0.1)
     )
     p = robot.parameters
     assert (p.payload_mass, p.seed, p.ks[0]) == (5.0, 3, 0.4)
     np.testing.assert_array_equal(p.kp, 10.0)
-    np.testing.assert_array_equal(p.dead_time, 1)
+    np.testing.assert_array_equal(p.dead_time, 0.02)
+    assert robot.dt == p.dt == 0.004 and p.substeps == 4
+    np.testing.assert_array_equal(p.dead_time_steps, 20)
     np.testing.assert_allclose(robot.resolution, base.resolution / 2)
     np.testing.assert_array_equal(p.noise, 1e-5)
     np.testing.assert_array_equal(robot.kinematics.tool_offset, [0, 0, 0.1])
     assert ManutecR3().parameters.payload_mass == 15.0  # defaults untouched
 
 
-@pytest.mark.parametrize("dead_time", [None, (0, 1, 2, 3, 4, 5)])
+@pytest.mark.parametrize("dead_time", [None, (0.0, 0.008, 0.016, 0.024, 0.032, 0.040)])
 def test_a_step_shows_exactly_the_configured_dead_time(dead_time):
     # limits opened so that a step can be commanded; 20 mrad moves every motor by many counts
     p = ManutecR3Parameters().replace(speed_max=100.0, acceleration_max=1e5)
     robot = ManutecR3(p, dead_time=dead_time)
-    d = robot.parameters.dead_time
+    d = np.round(robot.parameters.dead_time / robot.dt).astype(int)  # whole command cycles here
+    np.testing.assert_array_equal(d, [2, 3, 2, 3, 2, 3] if dead_time is None else range(6))
     s = 5
     for j in range(6):
         u = _hold(robot, 20)
@@ -182,8 +185,11 @@ def test_a_load_the_motors_cannot_hold_is_refused():
     ("kwargs", "error", "match"),
     [
         ({"kp": -1.0}, ValueError, r"kp: expected values > 0"),
-        ({"dead_time": 1.5}, ValueError, r"dead_time\[0\]: expected an integer >= 0, got 1.5"),
-        ({"dead_time": (1, 2)}, pl.ShapeError, r"dead_time: expected 6 values, got 2"),
+        ({"dead_time": 0.0165}, ValueError, r"dead_time\[0\]: expected a whole multiple of the servo period 0.001 s, got 0.0165 s"),
+        ({"dead_time": -0.001}, ValueError, r"dead_time: expected values >= 0"),
+        ({"dead_time": (0.01, 0.02)}, pl.ShapeError, r"dead_time: expected shape \(6,\), got \(2,\)"),
+        ({"dt": 0.0045}, ValueError, r"dt: expected a positive whole multiple of the servo period 0.001 s, got 0.0045 s"),
+        ({"dt": 0.0004}, ValueError, r"dt: expected a positive whole multiple of the servo period 0.001 s, got 0.0004 s"),
         ({"encoder_counts": 0}, ValueError, r"encoder_counts\[0\]: expected an integer >= 1"),
         ({"noise": np.nan}, pl.NonFiniteError, r"noise: element 0 is nan"),
         ({"payload": -1.0}, ValueError, r"payload_mass: expected a finite number >= 0"),
@@ -206,7 +212,8 @@ def test_bad_overrides_raise_clear_errors(kwargs, error, match):
         ({"gear_ratio": (1, 2, 3, 4, 5, 0)}, ValueError, r"gear_ratio: expected non-zero values"),
         ({"gear_stiffness": (1.0, 2.0)}, pl.ShapeError, r"gear_stiffness: expected shape \(3,\), got \(2,\)"),
         ({"dt": 0.0}, ValueError, r"dt: expected a finite number > 0"),
-        ({"servo_substeps": 0}, ValueError, r"servo_substeps: expected an integer >= 1"),
+        ({"servo_period": 0.0}, ValueError, r"servo_period: expected a finite number > 0"),
+        ({"servo_period": 0.003}, ValueError, r"dt: expected a positive whole multiple of the servo period 0.003 s, got 0.008 s"),
     ],
 )
 def test_bad_parameters_raise_clear_errors(changes, error, match):

@@ -3,6 +3,10 @@
 Everything numba compiles lives in this one module on purpose: numba's on-disk cache
 (``cache=True``) is invalidated only when the file defining a function changes, not when a
 function it calls from another file does, so a split would let a stale cache run old code.
+Every kernel uses ``error_model="numpy"``: a division by zero gives inf or nan instead of
+raising, which spares the zero checks in the inner loop (the wrapper validates the values).
+Each kernel is called with one set of argument types (C-contiguous, writable float64 arrays,
+``Contact`` fields of fixed types whether active or not), so it compiles once.
 
 Rigid-body dynamics
 -------------------
@@ -18,9 +22,13 @@ thousand times per simulated second); the others allocate their result.
 Drive trains, servo cascade, command interface
 ----------------------------------------------
 One call of :func:`simulate` runs a whole trajectory: per command cycle it samples the encoders
-and the true link angles, then runs ``servo.substeps`` servo periods of ``servo.h`` seconds, each
-with the per-axis P/PI cascade on the motor side, the current loops (exact zero-order-hold
-discretisation), the drive trains and the link dynamics.
+and the true link angles (:func:`sample_into`) and the wrist sensor (:func:`sensor_wrench_into`),
+then runs ``servo.substeps`` servo periods of ``servo.h`` seconds, each made of named kernels:
+the command interface (:func:`reference_into`), the per-axis cascade on the motor side
+(:func:`servo_into`: P position loop, PI speed loop with anti-windup and the current limit
+(:func:`speed_loop`), the current loop discretised exactly (:func:`current_loop`)), the gears
+(:func:`gear_torques_into`, :func:`drive_torques_into`), the link dynamics, the rigid axes'
+joint friction (:func:`rigid_friction_into`) and the motors (:func:`motors_step`).
 
 Axis layout: the first ``n_elastic`` axes have an elastic gear (motor and link are separate
 bodies joined by a spring-damper on the motor side, friction on the motor); the remaining axes
@@ -96,7 +104,7 @@ class Workspace(NamedTuple):
     scratch: np.ndarray
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def new_workspace(n):
     """Allocate the work arrays of :class:`Workspace` for an ``n``-joint chain."""
     return Workspace(
@@ -111,19 +119,19 @@ def new_workspace(n):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _cross(a, b, out):
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def kinematics_into(chain, q, kin):
     """Fill ``kin`` (:class:`Workspace`) with the world-frame pose of every joint and body.
 
@@ -167,7 +175,7 @@ def kinematics_into(chain, q, kin):
         prev_origin = kin.origin[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mass_matrix_into(chain, kin, M):
     """Joint-space mass matrix by the composite-rigid-body algorithm, armature included.
 
@@ -212,7 +220,7 @@ def mass_matrix_into(chain, kin, M):
         M[i, i] += chain.armature[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def inverse_dynamics_into(chain, kin, qd, qdd, tau):
     """Joint torques ``M(q) qdd + C(q, qd) qd + g(q)`` by recursive Newton-Euler.
 
@@ -285,7 +293,7 @@ def inverse_dynamics_into(chain, kin, qd, qdd, tau):
         tau[i] = _dot(kin.axis[i], nm) + chain.armature[i] * qdd[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cholesky_into(M, L):
     """Lower Cholesky factor ``L`` (overwritten) of the symmetric positive definite ``M``."""
     n = M.shape[0]
@@ -302,7 +310,7 @@ def cholesky_into(M, L):
             L[j, i] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cholesky_solve_into(L, b, x):
     """Solve ``L L^T x = b`` for ``x`` (overwritten; may be ``b`` itself)."""
     n = b.shape[0]
@@ -318,7 +326,7 @@ def cholesky_solve_into(L, b, x):
         x[i] = s / L[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _workspace_at(chain, q):
     """A new :class:`Workspace` holding the kinematics of the chain at ``q`` (n,) rad."""
     kin = new_workspace(q.shape[0])
@@ -326,7 +334,7 @@ def _workspace_at(chain, q):
     return kin
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mass_matrix(chain, q):
     """(n, n) kg m², joint-space mass matrix at ``q`` (n,) rad, armature included."""
     n = q.shape[0]
@@ -336,7 +344,7 @@ def mass_matrix(chain, q):
     return M
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def bias_forces(chain, q, qd):
     """(n,) N m, ``C(q, qd) qd + g(q)`` at ``q`` (n,) rad, ``qd`` (n,) rad/s: the torques of zero acceleration."""
     n = q.shape[0]
@@ -346,7 +354,7 @@ def bias_forces(chain, q, qd):
     return tau
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def forward_dynamics(chain, q, qd, tau):
     """(n,) rad/s², joint accelerations under joint torques ``tau`` (n,) N m."""
     n = q.shape[0]
@@ -363,7 +371,7 @@ def forward_dynamics(chain, q, qd, tau):
     return rhs
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def joint_frames(chain, q):
     """World pose of every joint frame: rotations (n, 3, 3) and origins (n, 3) m at ``q`` (n,) rad."""
     kin = new_workspace(q.shape[0])
@@ -407,7 +415,27 @@ def no_contact() -> Contact:
     return Contact(False, z3, 0.0, np.zeros(1), np.zeros(1), 1.0, 0.0, 0.0, 1.0, z3.copy(), z3.copy(), 0.0)
 
 
-@njit(cache=True)
+class ContactScratch(NamedTuple):
+    """Work vectors of :func:`contact_torques_into`, each (3,), world frame.
+
+    point : m, the TCP; velocity : m/s, its velocity; force : N, the contact force on the tool;
+    lever : m, from a joint's origin to the TCP; moment : N m, of the force about that origin
+    """
+
+    point: np.ndarray
+    velocity: np.ndarray
+    force: np.ndarray
+    lever: np.ndarray
+    moment: np.ndarray
+
+
+@njit(cache=True, error_model="numpy")
+def new_contact_scratch():
+    """Allocate a :class:`ContactScratch`."""
+    return ContactScratch(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
+
+
+@njit(cache=True, error_model="numpy")
 def _body_point_into(kin, local, p):
     """World position ``p`` (3,) m of the point ``local`` (3,) m fixed in the last joint's frame."""
     n = kin.origin.shape[0]
@@ -416,21 +444,25 @@ def _body_point_into(kin, local, p):
         p[r] = kin.origin[n - 1, r] + R[r, 0] * local[0] + R[r, 1] * local[1] + R[r, 2] * local[2]
 
 
-@njit(cache=True)
-def _point_velocity_into(kin, p, qd, vp, tmp):
-    """Velocity ``vp`` (3,) m/s of point ``p`` (3,) m of the last body: the linear Jacobian times ``qd``."""
+@njit(cache=True, error_model="numpy")
+def _point_velocity_into(kin, p, qd, vp, lever, turn):
+    """Velocity ``vp`` (3,) m/s of point ``p`` (3,) m of the last body: the linear Jacobian times ``qd``.
+
+    ``lever`` and ``turn`` (3,) are work vectors (from a joint's origin to ``p``, and its axis
+    crossed with that).
+    """
     n = kin.origin.shape[0]
     for r in range(3):
         vp[r] = 0.0
     for i in range(n):
         for r in range(3):
-            tmp[0, r] = p[r] - kin.origin[i, r]
-        _cross(kin.axis[i], tmp[0], tmp[1])
+            lever[r] = p[r] - kin.origin[i, r]
+        _cross(kin.axis[i], lever, turn)
         for r in range(3):
-            vp[r] += tmp[1, r] * qd[i]
+            vp[r] += turn[r] * qd[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contour_force_into(contact, p, vp, force):
     """Contact force ``force`` (3,) N on a tool point at ``p`` (3,) m moving at ``vp`` (3,) m/s.
 
@@ -473,42 +505,40 @@ def contour_force_into(contact, p, vp, force):
     return g
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contact_torques_into(contact, kin, qd, tau, work):
     """Joint torques ``tau`` (n,) N m = ``J(q)^T (F, 0)`` of the contact force at the TCP.
 
-    ``kin`` is filled for the current ``q``; ``work`` (5, 3) is scratch: on return its rows 0-2
-    hold the TCP position, its velocity and the contact force. Returns the penetration (m).
+    ``kin`` is filled for the current ``q``; ``work`` (:class:`ContactScratch`) holds on return
+    the TCP, its velocity and the contact force. Returns the penetration (m).
     """
     n = kin.origin.shape[0]
-    p, vp, force, tmp = work[0], work[1], work[2], work[3:5]
-    _body_point_into(kin, contact.tool, p)
-    _point_velocity_into(kin, p, qd, vp, tmp)
-    g = contour_force_into(contact, p, vp, force)
+    _body_point_into(kin, contact.tool, work.point)
+    _point_velocity_into(kin, work.point, qd, work.velocity, work.lever, work.moment)
+    g = contour_force_into(contact, work.point, work.velocity, work.force)
     for i in range(n):
         for r in range(3):
-            tmp[0, r] = p[r] - kin.origin[i, r]
-        _cross(tmp[0], force, tmp[1])
-        tau[i] = _dot(kin.axis[i], tmp[1])
+            work.lever[r] = work.point[r] - kin.origin[i, r]
+        _cross(work.lever, work.force, work.moment)
+        tau[i] = _dot(kin.axis[i], work.moment)
     return g
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contact_torques(chain, contact, q, qd):
     """Joint torques (n,) N m of the contact at ``q`` (n,) rad, ``qd`` (n,) rad/s, and the force (3,) N."""
     n = q.shape[0]
     kin = _workspace_at(chain, q)
     tau = np.empty(n)
-    work = np.empty((5, 3))
+    work = new_contact_scratch()
     contact_torques_into(contact, kin, qd, tau, work)
-    return tau, work[2].copy()
+    return tau, work.force.copy()
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def tool_point(chain, contact, q):
     """(3,) m, world position of the TCP ``contact.tool`` at ``q`` (n,) rad."""
-    kin = new_workspace(q.shape[0])
-    kinematics_into(chain, q, kin)
+    kin = _workspace_at(chain, q)
     p = np.empty(3)
     _body_point_into(kin, contact.tool, p)
     return p
@@ -547,7 +577,8 @@ class Servo(NamedTuple):
     kp : (n,) 1/s, position gain, v_ref = kp * (reference - encoder) on the motor side
     ks : (n,) A s/rad, speed gain of the PI speed loop
     integral_time : (n,) s, integral time of the PI speed loop
-    dead_time : (n,) int, command cycles between a command and the start of its execution
+    delay : (n,) int, servo periods by which the reference lags the commands: the dead time
+        plus one command cycle (the fine interpolation runs one cycle behind)
     count : (n,) rad, motor angle of one encoder count
     substeps : int, servo periods per command cycle
     h : float s, servo period
@@ -556,19 +587,44 @@ class Servo(NamedTuple):
     kp: np.ndarray
     ks: np.ndarray
     integral_time: np.ndarray
-    dead_time: np.ndarray
+    delay: np.ndarray
     count: np.ndarray
     substeps: int
     h: float
 
 
-@njit(cache=True)
+class SensorScratch(NamedTuple):
+    """Work vectors of :func:`sensor_wrench_into`, each (3,), world frame.
+
+    gripper : m, the gripper's centre of mass; velocity, previous_velocity : m/s, its velocity
+    now and at the previous sample; load : N, its weight and inertia on the sensor;
+    tcp_lever, gripper_lever : m, from the flange to the TCP and to the gripper;
+    tcp_moment, gripper_moment : N m, moments of the contact force and of the load about the flange
+    """
+
+    gripper: np.ndarray
+    velocity: np.ndarray
+    previous_velocity: np.ndarray
+    load: np.ndarray
+    tcp_lever: np.ndarray
+    gripper_lever: np.ndarray
+    tcp_moment: np.ndarray
+    gripper_moment: np.ndarray
+
+
+@njit(cache=True, error_model="numpy")
+def new_sensor_scratch():
+    """Allocate a :class:`SensorScratch`."""
+    return SensorScratch(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
+
+
+@njit(cache=True, error_model="numpy")
 def _quantize(angle, count):
     """Nearest multiple of ``count`` (rad) to ``angle`` (rad)."""
     return count * np.floor(angle / count + 0.5)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _friction_impulse(v_free, inv_inertia, h, rv0, peak):
     """Coulomb impulse (N m s) over one period ``h`` on an axis whose speed would be ``v_free``.
 
@@ -580,7 +636,233 @@ def _friction_impulse(v_free, inv_inertia, h, rv0, peak):
     return -h * rv0 if v_free > 0 else h * rv0
 
 
-@njit(cache=True)
+# ---------------------------------------------------------------------------- command interface
+@njit(cache=True, error_model="numpy")
+def reference_into(commands, step, servo, reference):
+    """Servo reference (n,) rad of servo period ``step`` (at ``step * h``), link side.
+
+    The commands (row ``k`` sent at ``k * substeps * h``) linearly interpolated at
+    ``(step - delay) * h``; ``commands[0]`` before the first row.
+    """
+    S = servo.substeps
+    for j in range(reference.shape[0]):
+        late = step - servo.delay[j]
+        if late <= 0:
+            reference[j] = commands[0, j]
+        else:
+            a = late // S
+            frac = (late - a * S) / S
+            reference[j] = commands[a, j] + frac * (commands[a + 1, j] - commands[a, j])
+
+
+# ---------------------------------------------------------------------------- servo cascade
+@njit(cache=True, error_model="numpy")
+def speed_loop(error, integral, ks, integral_time, limit, h):
+    """PI speed loop with current limit and anti-windup, one servo period.
+
+    Parameters
+    ----------
+    error : float rad/s, speed error (speed reference minus motor speed)
+    integral : float rad, integral of the speed error so far
+    ks : float A s/rad; integral_time : float s; limit : float A; h : float s
+
+    Returns
+    -------
+    current_reference : float A, ``ks (error + integral / integral_time)`` clipped to ``+-limit``
+    integral : float rad, advanced by ``h * error`` unless the reference is saturated and the
+        error would drive it further into saturation (anti-windup)
+    """
+    i_ref = ks * (error + integral / integral_time)
+    if i_ref > limit:
+        i_ref = limit
+        if error < 0.0:  # integrate only back out of saturation
+            integral += h * error
+    elif i_ref < -limit:
+        i_ref = -limit
+        if error > 0.0:
+            integral += h * error
+    else:
+        integral += h * error
+    return i_ref, integral
+
+
+@njit(cache=True, error_model="numpy")
+def current_loop(step, current, i_ref):
+    """Advance one current loop by a servo period under the held reference ``i_ref`` (A).
+
+    ``step`` (3, 3) is its row of ``Drives.current_step``; ``current`` (2,) A, A/s (current and
+    rate) is updated in place. Returns the mean current (A) over the period.
+    """
+    c0, c1 = current[0], current[1]
+    mean = step[2, 0] * c0 + step[2, 1] * c1 + step[2, 2] * i_ref
+    current[0] = step[0, 0] * c0 + step[0, 1] * c1 + step[0, 2] * i_ref
+    current[1] = step[1, 0] * c0 + step[1, 1] * c1 + step[1, 2] * i_ref
+    return mean
+
+
+@njit(cache=True, error_model="numpy")
+def motor_feedback_into(drives, q, v, theta, omega, angle, speed):
+    """Motor angles ``angle`` (n,) rad and speeds ``speed`` (n,) rad/s that the servo feeds back.
+
+    The motors' own (``theta``, ``omega``, (n_elastic,)) on the elastic axes, ``i q`` and ``i v``
+    (link angles and speeds (n,)) on the rigid ones.
+    """
+    ne = theta.shape[0]
+    for j in range(angle.shape[0]):
+        if j < ne:
+            angle[j], speed[j] = theta[j], omega[j]
+        else:
+            angle[j], speed[j] = drives.ratio[j] * q[j], drives.ratio[j] * v[j]
+
+
+@njit(cache=True, error_model="numpy")
+def servo_into(servo, drives, reference, angle, speed, integral, current, motor_torque):
+    """One servo period of every axis' cascade: P position loop, PI speed loop, current loop.
+
+    The position loop compares the reference and the motor angle in encoder counts (motor side),
+    ``v_ref = kp (quantized(i reference) - quantized(angle))`` without velocity feed-forward.
+
+    Parameters
+    ----------
+    reference : (n,) rad, link side; angle, speed : (n,) rad, rad/s, motor feedback
+    integral : (n,) rad, speed-loop integrals, updated
+    current : (n, 2) A, A/s, current-loop states, updated
+    motor_torque : (n,) N m, overwritten with the mean motor torque over the period
+    """
+    for j in range(reference.shape[0]):
+        count = servo.count[j]
+        error = servo.kp[j] * (_quantize(drives.ratio[j] * reference[j], count) - _quantize(angle[j], count)) - speed[j]
+        i_ref, integral[j] = speed_loop(error, integral[j], servo.ks[j], servo.integral_time[j], drives.current_limit[j], servo.h)
+        motor_torque[j] = drives.torque_constant[j] * current_loop(drives.current_step[j], current[j], i_ref)
+
+
+# ---------------------------------------------------------------------------- gears and links
+@njit(cache=True, error_model="numpy")
+def gear_torques_into(drives, q, v, theta, omega, spring):
+    """Gear spring-damper torques ``spring`` (n_elastic,) N m of the elastic axes, motor side.
+
+    From the link angles and speeds ``q``, ``v`` (n,) rad, rad/s and the motors' ``theta``,
+    ``omega`` (n_elastic,) rad, rad/s.
+    """
+    for j in range(spring.shape[0]):
+        i = drives.ratio[j]
+        spring[j] = drives.stiffness[j] * (theta[j] - i * q[j]) + drives.damping[j] * (omega[j] - i * v[j])
+
+
+@njit(cache=True, error_model="numpy")
+def drive_torques_into(drives, v, spring, motor_torque, bias, rhs):
+    """Joint torques of the drives minus the bias forces, ``rhs`` (n,) N m (may be ``bias`` itself).
+
+    The gear torque ``i * spring`` on the elastic axes; ``i * motor_torque`` less viscous joint
+    friction ``rv1 * v`` on the rigid ones; ``bias`` (n,) N m is ``C(q, v) v + g(q)``.
+    """
+    ne = spring.shape[0]
+    for j in range(rhs.shape[0]):
+        if j < ne:
+            rhs[j] = drives.ratio[j] * spring[j] - bias[j]
+        else:
+            rhs[j] = drives.ratio[j] * motor_torque[j] - drives.rv1[j] * v[j] - bias[j]
+
+
+@njit(cache=True, error_model="numpy")
+def rigid_friction_into(drives, L, v_free, W, impulse, h):
+    """Add the joint-side Coulomb friction of the rigid axes to the link speeds ``v_free`` (n,) rad/s.
+
+    Projected Gauss-Seidel on ``M^-1`` (its Cholesky factor ``L``): the impulses of all rigid
+    axes stop or brake them together. ``W`` (n_rigid, n) and ``impulse`` (n_rigid,) N m s are
+    overwritten with the columns of ``M^-1`` of the rigid axes and their impulses.
+    """
+    n = v_free.shape[0]
+    nr = impulse.shape[0]
+    ne = n - nr
+    for r in range(nr):
+        W[r, :] = 0.0
+        W[r, ne + r] = 1.0
+        cholesky_solve_into(L, W[r], W[r])
+    for r in range(nr):
+        impulse[r] = 0.0
+    for _ in range(20):
+        change = 0.0
+        for r in range(nr):
+            j = ne + r
+            v = v_free[j]
+            for c in range(nr):
+                v += W[c, j] * impulse[c]
+            v -= W[r, j] * impulse[r]
+            new = _friction_impulse(v, W[r, j], h, drives.rv0[j], drives.peak[j])
+            change = max(change, abs(new - impulse[r]))
+            impulse[r] = new
+        if change <= 1e-12 * h:
+            break
+    for r in range(nr):
+        for j in range(n):
+            v_free[j] += W[r, j] * impulse[r]
+
+
+@njit(cache=True, error_model="numpy")
+def motors_step(drives, theta, omega, motor_torque, spring, h):
+    """Advance the motors of the elastic axes, ``theta``, ``omega`` (n_elastic,) rad, rad/s, by ``h`` s.
+
+    Motor torque against the gear ``spring`` and viscous friction, then Coulomb friction with
+    stiction as an implicit velocity projection (motor side).
+    """
+    for j in range(theta.shape[0]):
+        inv_j = 1.0 / drives.motor_inertia[j]
+        w_free = omega[j] + h * inv_j * (motor_torque[j] - spring[j] - drives.rv1[j] * omega[j])
+        omega[j] = w_free + inv_j * _friction_impulse(w_free, inv_j, h, drives.rv0[j], drives.peak[j])
+        theta[j] += h * omega[j]
+
+
+# ---------------------------------------------------------------------------- what is recorded
+@njit(cache=True, error_model="numpy")
+def sample_into(drives, servo, q, theta, noise, measured, true):
+    """Record the encoders and the links at one sample.
+
+    ``measured`` (n,) rad: the motor encoders (``theta`` on the elastic axes, ``i q`` on the rigid
+    ones) with link-side ``noise`` (n,) rad added before quantization, divided by the gear ratio;
+    ``true`` (n,) rad: the link angles ``q``.
+    """
+    ne = theta.shape[0]
+    for j in range(measured.shape[0]):
+        i = drives.ratio[j]
+        motor_angle = theta[j] if j < ne else i * q[j]
+        counts = np.floor((motor_angle + i * noise[j]) / servo.count[j] + 0.5)
+        measured[j] = counts * servo.count[j] / i
+        true[j] = q[j]
+
+
+@njit(cache=True, error_model="numpy")
+def sensor_wrench_into(chain, contact, q, v, first, cycle, kin, tau_contact, contact_work, work, wrench):
+    """What the wrist sensor reads at links ``q``, ``v`` (n,): ``wrench`` (6,) N, N m (see :func:`simulate`).
+
+    ``first``: the first sample (at rest, no inertial load); ``cycle`` s, the time since the
+    previous sample, over which the gripper's mean acceleration is taken. ``kin``,
+    ``tau_contact``, ``contact_work`` are overwritten; ``work`` (SensorScratch) keeps the
+    gripper's velocity for the next sample.
+    """
+    n = q.shape[0]
+    c = contact_work
+    kinematics_into(chain, q, kin)
+    contact_torques_into(contact, kin, v, tau_contact, c)
+    _body_point_into(kin, contact.gripper, work.gripper)
+    _point_velocity_into(kin, work.gripper, v, work.velocity, work.gripper_lever, work.gripper_moment)
+    for r in range(3):
+        a = 0.0 if first else (work.velocity[r] - work.previous_velocity[r]) / cycle
+        work.load[r] = contact.gripper_mass * (chain.gravity[r] - a)
+        work.previous_velocity[r] = work.velocity[r]
+    flange = kin.origin[n - 1]
+    for r in range(3):
+        wrench[r] = c.force[r] + work.load[r]
+        work.tcp_lever[r] = c.point[r] - flange[r]
+        work.gripper_lever[r] = work.gripper[r] - flange[r]
+    _cross(work.tcp_lever, c.force, work.tcp_moment)
+    _cross(work.gripper_lever, work.load, work.gripper_moment)
+    for r in range(3):
+        wrench[3 + r] = work.tcp_moment[r] + work.gripper_moment[r]
+
+
+# ---------------------------------------------------------------------------- start and run
+@njit(cache=True, error_model="numpy")
 def _static_torques_into(chain, contact, q, kin, g, tau_contact, work):
     """Joint torques (n,) N m that hold the arm at rest at ``q`` (n,) rad: gravity minus the contact's."""
     zero = np.zeros(q.shape[0])
@@ -592,7 +874,7 @@ def _static_torques_into(chain, contact, q, kin, g, tau_contact, work):
             g[j] -= tau_contact[j]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def equilibrium(chain, drives, servo, contact, u0):
     """Static equilibrium at command ``u0`` (n,) rad.
 
@@ -615,7 +897,7 @@ def equilibrium(chain, drives, servo, contact, u0):
     kin = new_workspace(n)
     g = np.empty(n)
     tau_contact = np.zeros(n)
-    work = np.empty((5, 3))
+    work = new_contact_scratch()
     for _ in range(100):
         _static_torques_into(chain, contact, q, kin, g, tau_contact, work)
         change = 0.0
@@ -630,7 +912,7 @@ def equilibrium(chain, drives, servo, contact, u0):
     return q, motor[:ne].copy(), hold
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def simulate(chain, drives, servo, contact, commands, noise, q0, theta0, hold):
     """Execute joint position commands from rest in the equilibrium ``q0, theta0, hold``.
 
@@ -640,7 +922,8 @@ def simulate(chain, drives, servo, contact, commands, noise, q0, theta0, hold):
     drives : Drives
     servo : Servo
     contact : Contact, the contour and the sensor's gripper; inactive: free motion
-    commands : (N, n) rad, command k applies from ``t_k = k * substeps * h``
+    commands : (N, n) rad, row k sent at ``t_k = k * substeps * h``; the servo reference is their
+        linear interpolation ``servo.delay`` servo periods late (:func:`reference_into`)
     noise : (N, n) rad, link-side measurement noise added before quantization of sample k
     q0, theta0, hold : the start, as returned by :func:`equilibrium` for ``commands[0]``
 
@@ -659,142 +942,61 @@ def simulate(chain, drives, servo, contact, commands, noise, q0, theta0, hold):
     N, n = commands.shape
     ne = drives.stiffness.shape[0]
     h = servo.h
-    q = q0.copy()
-    theta = theta0.copy()
+    # the state, at rest in the equilibrium
+    q = q0.copy()  # link angles (rad) and speeds (rad/s)
     v = np.zeros(n)
+    theta = theta0.copy()  # motor angles (rad) and speeds (rad/s) of the elastic axes
     omega = np.zeros(ne)
-    integral = servo.integral_time * hold / servo.ks  # PI state preloaded with the holding current
+    integral = servo.integral_time * hold / servo.ks  # speed-loop integrals (rad), holding the load
     current = np.zeros((n, 2))  # current (A) and its rate (A/s) of each current loop
     current[:, 0] = hold
-    measured = np.empty((N, n))
-    true = np.empty((N, n))
-    reference = np.empty(n)
-    motor_torque = np.empty(n)
-    spring = np.empty(ne)
+    # one array per quantity of a servo period
+    reference = np.empty(n)  # rad, link side
+    motor_angle = np.empty(n)  # rad, rad/s: what the servo feeds back
+    motor_speed = np.empty(n)
+    motor_torque = np.empty(n)  # N m, mean over the period
+    spring = np.empty(ne)  # N m, gear torques (motor side)
     kin = new_workspace(n)
-    M = np.empty((n, n))
+    M = np.empty((n, n))  # mass matrix and its Cholesky factor
     L = np.empty((n, n))
     zero = np.zeros(n)
-    rhs = np.empty(n)
-    v_new = np.empty(n)
-    nr = n - ne
-    W = np.empty((nr, n))  # columns of M^-1 belonging to the rigid (joint-friction) axes
-    impulse = np.zeros(nr)
-    wrench = np.zeros((N, 6))
+    acceleration = np.empty(n)  # N m, bias C v + g, then tau - C v - g, then solved: rad/s²
+    v_new = np.empty(n)  # rad/s, link speeds at the end of the period
+    W = np.empty((n - ne, n))  # columns of M^-1 of the rigid axes
+    impulse = np.zeros(n - ne)  # N m s, their friction impulses
     tau_contact = np.zeros(n)
-    work = np.empty((5, 3))
-    sense = np.zeros((5, 3))  # gripper point, its velocity, previous velocity, load, scratch
+    contact_work = new_contact_scratch()
+    sensor_work = new_sensor_scratch()
+    measured = np.empty((N, n))
+    true = np.empty((N, n))
+    wrench = np.zeros((N, 6))
     for k in range(N):
-        for j in range(n):
-            motor_angle = theta[j] if j < ne else drives.ratio[j] * q[j]
-            counts = np.floor((motor_angle + drives.ratio[j] * noise[k, j]) / servo.count[j] + 0.5)
-            measured[k, j] = counts * servo.count[j] / drives.ratio[j]
-            true[k, j] = q[j]
+        sample_into(drives, servo, q, theta, noise[k], measured[k], true[k])
         if contact.active:
-            # --- the wrist sensor: contact force plus the gripper's weight and inertia ---------
-            kinematics_into(chain, q, kin)
-            contact_torques_into(contact, kin, v, tau_contact, work)
-            pg, vg, vg_prev, load = sense[0], sense[1], sense[2], sense[3]
-            _body_point_into(kin, contact.gripper, pg)
-            _point_velocity_into(kin, pg, v, vg, work[3:5])
-            cycle = servo.substeps * h
-            for r in range(3):
-                a = (vg[r] - vg_prev[r]) / cycle if k > 0 else 0.0
-                load[r] = contact.gripper_mass * (chain.gravity[r] - a)
-                vg_prev[r] = vg[r]
-            flange = kin.origin[n - 1]
-            for r in range(3):
-                wrench[k, r] = work[2, r] + load[r]
-                work[3, r] = work[0, r] - flange[r]  # flange to TCP
-                sense[4, r] = pg[r] - flange[r]  # flange to gripper
-            _cross(work[3], work[2], work[4])
-            _cross(sense[4], load, work[3])
-            for r in range(3):
-                wrench[k, 3 + r] = work[4, r] + work[3, r]
+            sensor_wrench_into(chain, contact, q, v, k == 0, servo.substeps * h, kin, tau_contact, contact_work, sensor_work, wrench[k])
         if k == N - 1:
             break
-        for s in range(servo.substeps):
-            frac = s / servo.substeps
-            for j in range(n):
-                # the command d cycles late, linearly interpolated between two command rows
-                a = max(k - servo.dead_time[j] - 1, 0)
-                b = max(k - servo.dead_time[j], 0)
-                reference[j] = commands[a, j] + frac * (commands[b, j] - commands[a, j])
-            # --- servo cascade on the motor side ---------------------------------------------
-            for j in range(n):
-                if j < ne:
-                    angle, speed = theta[j], omega[j]
-                else:
-                    angle, speed = drives.ratio[j] * q[j], drives.ratio[j] * v[j]
-                error = servo.kp[j] * (
-                    _quantize(drives.ratio[j] * reference[j], servo.count[j]) - _quantize(angle, servo.count[j])
-                ) - speed
-                i_ref = servo.ks[j] * (error + integral[j] / servo.integral_time[j])
-                limit = drives.current_limit[j]
-                if i_ref > limit:
-                    i_ref = limit
-                    if error < 0.0:  # anti-windup: integrate only back out of saturation
-                        integral[j] += h * error
-                elif i_ref < -limit:
-                    i_ref = -limit
-                    if error > 0.0:
-                        integral[j] += h * error
-                else:
-                    integral[j] += h * error
-                S = drives.current_step[j]
-                c0, c1 = current[j, 0], current[j, 1]
-                motor_torque[j] = drives.torque_constant[j] * (S[2, 0] * c0 + S[2, 1] * c1 + S[2, 2] * i_ref)
-                current[j, 0] = S[0, 0] * c0 + S[0, 1] * c1 + S[0, 2] * i_ref
-                current[j, 1] = S[1, 0] * c0 + S[1, 1] * c1 + S[1, 2] * i_ref
-            # --- links: M(q) qdd = tau - C qd - g --------------------------------------------
+        for step in range(k * servo.substeps, (k + 1) * servo.substeps):
+            # the servo acts on the state at the period's start; then links and motors follow by
+            # semi-implicit (symplectic) Euler, friction as implicit velocity projections
+            reference_into(commands, step, servo, reference)
+            motor_feedback_into(drives, q, v, theta, omega, motor_angle, motor_speed)
+            servo_into(servo, drives, reference, motor_angle, motor_speed, integral, current, motor_torque)
+            gear_torques_into(drives, q, v, theta, omega, spring)
             kinematics_into(chain, q, kin)
             mass_matrix_into(chain, kin, M)
-            inverse_dynamics_into(chain, kin, v, zero, rhs)
-            for j in range(n):
-                if j < ne:
-                    spring[j] = drives.stiffness[j] * (theta[j] - drives.ratio[j] * q[j]) + drives.damping[j] * (
-                        omega[j] - drives.ratio[j] * v[j]
-                    )
-                    rhs[j] = drives.ratio[j] * spring[j] - rhs[j]
-                else:
-                    rhs[j] = drives.ratio[j] * motor_torque[j] - drives.rv1[j] * v[j] - rhs[j]
+            inverse_dynamics_into(chain, kin, v, zero, acceleration)
+            drive_torques_into(drives, v, spring, motor_torque, acceleration, acceleration)
             if contact.active:
-                contact_torques_into(contact, kin, v, tau_contact, work)
+                contact_torques_into(contact, kin, v, tau_contact, contact_work)
                 for j in range(n):
-                    rhs[j] += tau_contact[j]
+                    acceleration[j] += tau_contact[j]
             cholesky_into(M, L)
-            cholesky_solve_into(L, rhs, rhs)
+            cholesky_solve_into(L, acceleration, acceleration)
             for j in range(n):
-                v_new[j] = v[j] + h * rhs[j]
-            # --- joint-side friction of the rigid axes: projected Gauss-Seidel on M^-1 --------
-            for r in range(nr):
-                W[r, :] = 0.0
-                W[r, ne + r] = 1.0
-                cholesky_solve_into(L, W[r], W[r])
-            for r in range(nr):
-                impulse[r] = 0.0
-            for _ in range(20):
-                change = 0.0
-                for r in range(nr):
-                    j = ne + r
-                    v_free = v_new[j]
-                    for c in range(nr):
-                        v_free += W[c, j] * impulse[c]
-                    v_free -= W[r, j] * impulse[r]
-                    new = _friction_impulse(v_free, W[r, j], h, drives.rv0[j], drives.peak[j])
-                    change = max(change, abs(new - impulse[r]))
-                    impulse[r] = new
-                if change <= 1e-12 * h:
-                    break
-            for r in range(nr):
-                for j in range(n):
-                    v_new[j] += W[r, j] * impulse[r]
-            # --- motors of the elastic axes, friction on the motor side --------------------
-            for j in range(ne):
-                inv_j = 1.0 / drives.motor_inertia[j]
-                w_free = omega[j] + h * inv_j * (motor_torque[j] - spring[j] - drives.rv1[j] * omega[j])
-                omega[j] = w_free + inv_j * _friction_impulse(w_free, inv_j, h, drives.rv0[j], drives.peak[j])
-                theta[j] += h * omega[j]
+                v_new[j] = v[j] + h * acceleration[j]
+            rigid_friction_into(drives, L, v_new, W, impulse, h)
+            motors_step(drives, theta, omega, motor_torque, spring, h)
             for j in range(n):
                 v[j] = v_new[j]
                 q[j] += h * v[j]

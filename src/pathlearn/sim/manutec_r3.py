@@ -1,4 +1,4 @@
-"""The simulated Manutec r3: six axes, published parameters, position-controlled at 8 ms.
+"""The simulated Manutec r3: six axes, published parameters, position-controlled at 8 ms or any multiple of 1 ms.
 
 :class:`ManutecR3` is a thin wrapper: it turns :class:`ManutecR3Parameters` into the arrays of
 the compiled kernels (:mod:`._kernel`) once, validates commands, and returns
@@ -7,11 +7,13 @@ each execution as a :class:`pathlearn.Run`.
 What one execution simulates, per axis and at 1 kHz:
 
 - the command interface: command row ``k`` is sent at ``t_k = k * dt``; the axis executes it
-  ``dead_time`` cycles late, linearly interpolated ("fine interpolation") between rows, so the
-  servo reference over ``[t_k, t_k+1)`` runs from ``u[k - d - 1]`` to ``u[k - d]``. A step sent at
-  sample ``s`` first shows in ``measured`` at sample ``s + d + 1`` (eq. (1)'s ``n_t`` is ``d``),
-  provided it is large enough to break the motor free and turn it by one encoder count within
-  that cycle; smaller changes show later (stiction);
+  ``dead_time`` seconds late, linearly interpolated ("fine interpolation", one command cycle
+  behind) between rows: the servo reference at time ``t`` is the commands interpolated at
+  ``t - dead_time - dt`` (``u[0]`` before the start). The reference starts to follow a step sent
+  at ``t_s`` one servo period after ``t_s + dead_time``, at every ``dt``. When ``dead_time`` is
+  ``d`` whole cycles the step first shows in ``measured`` at sample ``s + d + 1`` (eq. (1)'s
+  ``n_t`` is ``d``), provided it is large enough to break the motor free and turn it by one
+  encoder count within that cycle; smaller changes show later (stiction);
 - a P position loop on the motor encoder (reference and feedback in encoder counts) without
   velocity feed-forward, ``v_ref = kp (i q_ref - phi_m)``, a PI speed loop on the motor speed
   (tachometer) with anti-windup, the current limit, and the current loop
@@ -60,10 +62,14 @@ class ManutecR3:
         Overrides ``parameters.payload_mass`` (default 15 kg).
     seed : int, optional
         Overrides ``parameters.seed`` (default 0), the seed of the measurement noise.
+    dt : float s, optional
+        Overrides the command period ``parameters.dt`` (default 0.008), a whole multiple of the
+        servo period (1 ms); the physics does not change with it.
     kp : float or (6,) 1/s, optional
         Overrides the position gains ``parameters.kp``.
-    dead_time : int or (6,) command cycles, optional
-        Overrides ``parameters.dead_time``.
+    dead_time : float or (6,) s, optional
+        Overrides ``parameters.dead_time`` (default 0.016, 0.024, 0.016, 0.024, 0.016, 0.024 s),
+        whole multiples of the servo period.
     encoder_counts : int or (6,) counts per motor revolution, optional
         Overrides ``parameters.encoder_counts`` (default 2000).
     noise : float or (6,) rad, optional
@@ -82,7 +88,7 @@ class ManutecR3:
     ----------
     parameters : ManutecR3Parameters, with the overrides applied
     n_joints : int, 6
-    dt : float s, command period (0.008)
+    dt : float s, command period (default 0.008)
     limits : JointLimits, position limits and the maximum reference speeds and accelerations
     resolution : (6,) rad, link-side angle of one encoder count
     tool_offset : (3,) m
@@ -103,6 +109,7 @@ class ManutecR3:
         *,
         payload=None,
         seed=None,
+        dt=None,
         kp=None,
         dead_time=None,
         encoder_counts=None,
@@ -117,6 +124,7 @@ class ManutecR3:
         overrides = {
             "payload_mass": payload,
             "seed": seed,
+            "dt": dt,
             "kp": kp,
             "dead_time": dead_time,
             "encoder_counts": encoder_counts,
@@ -144,7 +152,8 @@ class ManutecR3:
     def __repr__(self) -> str:
         p = self.parameters
         extra = "" if self.contact is None else ", contact"
-        return f"ManutecR3(payload={p.payload_mass:g} kg, seed={p.seed}, dead_time={p.dead_time.tolist()}{extra})"
+        dead_ms = ", ".join(f"{1e3 * t:g}" for t in p.dead_time)
+        return f"ManutecR3(dt={1e3 * p.dt:g} ms, payload={p.payload_mass:g} kg, seed={p.seed}, dead_time=({dead_ms}) ms{extra})"
 
     @cached_property
     def kinematics(self):
@@ -232,7 +241,7 @@ def numeric_model(p: ManutecR3Parameters) -> tuple[Chain, Drives, Servo]:
         armature=armature,
         gravity=np.array([0.0, 0.0, -p.gravity]),
     )
-    h = p.dt / p.servo_substeps
+    h = p.servo_period
     drives = Drives(
         ratio=np.array(p.gear_ratio),
         motor_inertia=np.array(p.motor_inertia),
@@ -249,9 +258,9 @@ def numeric_model(p: ManutecR3Parameters) -> tuple[Chain, Drives, Servo]:
         kp=np.array(p.kp),
         ks=np.array(p.ks),
         integral_time=np.array(p.integral_time),
-        dead_time=np.array(p.dead_time, dtype=np.int64),
+        delay=p.dead_time_steps + p.substeps,
         count=2 * np.pi / np.asarray(p.encoder_counts, dtype=np.float64),
-        substeps=p.servo_substeps,
+        substeps=p.substeps,
         h=h,
     )
     return chain, drives, servo

@@ -64,8 +64,8 @@ Controller and interface (ours)
     Position gains (motor side, 1/s): 17, 20, 19, 20, 24, 17. Modelica's cascade uses velocity
     feed-forward and ``kp = 5``; the paper's RCM3 shows trailing errors of about the motion
     covered in 80 ms, which is what a P loop without feed-forward gives: its lag is about
-    ``1/kp`` plus ``dead_time + 1`` command cycles (the fine interpolation runs one cycle
-    behind the delayed command). With the dead times below the
+    ``1/kp`` plus ``dead_time + dt`` (the fine interpolation runs one command cycle behind the
+    delayed command). With the dead times below the
     best-fit lags of measured against commanded angles are 82, 82, 76, 82, 66, 90 ms (0.4 Hz
     sine), different from joint to joint as in the paper. Axes 1-3 are kept within 6 ms of each
     other so that a horizontal circle (r = 0.15 m at 375 mm/s around :attr:`ManutecR3.home`)
@@ -74,8 +74,10 @@ Controller and interface (ours)
 ``ks``, ``integral_time``
     Modelica's speed loop (``ks = 0.5 A s/rad``, ``Ts = 0.05 s`` on every axis), unchanged.
 ``dead_time``
-    Command cycles before a command starts to be executed: 2, 3, 2, 3, 2, 3 (16-24 ms). The
-    paper identifies a few cycles (``n_t = 3``); different values make the joints' delays differ.
+    Seconds from sending a command to the start of its execution: 16, 24, 16, 24, 16, 24 ms
+    (two and three RCM3 cycles of 8 ms). Physical times, independent of the command period
+    ``dt``; each must be a whole number of servo periods (they are not rounded). The paper
+    identifies a few cycles (``n_t = 3``); different values make the joints' delays differ.
 ``encoder_counts``
     2000 counts per motor revolution (a 500-line encoder with quadrature decoding, usual for
     servo motors of the time): 0.030, 0.015, 0.052, 0.032, 0.040, 0.032 mrad per count on the
@@ -84,8 +86,12 @@ Controller and interface (ours)
 ``noise``
     0 rad: an encoder has no analog noise, the quantization is its measurement error. Set it
     to add Gaussian noise (link-side rad, drawn from the seed) before quantization.
-``dt``, ``servo_substeps``
-    8 ms command cycle (RCM3) and a 1 kHz servo: 8 servo periods per cycle.
+``dt``, ``servo_period``
+    Command period 8 ms (the RCM3's), servo period 1 ms (1 kHz); ``dt`` may be any whole multiple
+    of ``servo_period`` (``substeps = dt / servo_period`` servo periods per command cycle), and
+    the physics stays the same. The fine interpolation runs one command cycle behind: the servo
+    reference at time ``t`` is the linear interpolation of the commands (row ``k`` sent at
+    ``k * dt``) at ``t - dead_time - dt``, ``u[0]`` before the start.
 ``position_min``, ``position_max``
     Not published; plausible ranges for this arm: +-170, +-135, +-150, +-270, +-120, +-270 deg.
 ``payload_mass``
@@ -127,7 +133,7 @@ _TORQUE_CONSTANT = (1.1616, 1.1616, 1.1616, 0.2365, 0.2608, 0.0842)
 class ManutecR3Parameters:
     """Every value of the simulated Manutec r3, as data. Defaults and reasons: module docstring.
 
-    Arrays are stored as read-only float64 copies (ints for ``dead_time``, ``encoder_counts``);
+    Arrays are stored as read-only float64 copies (ints for ``encoder_counts``);
     vectors of six accept a scalar for all axes. Change values with :meth:`replace`.
 
     Attributes
@@ -159,11 +165,11 @@ class ManutecR3Parameters:
     kp : (6,) 1/s, position gain (motor side)
     ks : (6,) A s/rad, speed-loop gain
     integral_time : (6,) s, speed-loop integral time
-    dead_time : (6,) int, command cycles
+    dead_time : (6,) s, from sending a command to the start of its execution (whole servo periods)
     encoder_counts : (6,) int, counts per motor revolution
     noise : (6,) rad, standard deviation of link-side measurement noise
-    dt : float s, command period
-    servo_substeps : int, servo periods per command period
+    dt : float s, command period, a whole multiple of ``servo_period``
+    servo_period : float s, period of the servo cascade and of the integration
     seed : int, seed of the measurement noise
     """
 
@@ -218,20 +224,35 @@ class ManutecR3Parameters:
     kp: np.ndarray = _param((17.0, 20.0, 19.0, 20.0, 24.0, 17.0), (_N,), "positive")
     ks: np.ndarray = _param(0.5, (_N,), "positive")
     integral_time: np.ndarray = _param(0.05, (_N,), "positive")
-    dead_time: np.ndarray = _param((2, 3, 2, 3, 2, 3), (_N,), "count")
+    dead_time: np.ndarray = _param((0.016, 0.024, 0.016, 0.024, 0.016, 0.024), (_N,), "nonnegative")
     encoder_counts: np.ndarray = _param(2000, (_N,), "count1")
     noise: np.ndarray = _param(0.0, (_N,), "nonnegative")
     dt: float = _param(0.008, (), "positive")
-    servo_substeps: int = _param(8, (), "count1")
+    servo_period: float = _param(0.001, (), "positive")
     seed: int = _param(0, (), "count")
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
             object.__setattr__(self, f.name, _checked(f.name, getattr(self, f.name), **f.metadata))
+        _servo_periods("dt", self.dt, self.servo_period, minimum=1)
+        for j, value in enumerate(self.dead_time):
+            _servo_periods(f"dead_time[{j}]", value, self.servo_period, minimum=0)
 
     def replace(self, **changes) -> ManutecR3Parameters:
         """A copy with the given fields changed (and checked), e.g. ``p.replace(kp=10.0)``."""
         return dataclasses.replace(self, **changes)
+
+    @property
+    def substeps(self) -> int:
+        """Servo periods per command period, ``dt / servo_period``."""
+        return _servo_periods("dt", self.dt, self.servo_period, minimum=1)
+
+    @property
+    def dead_time_steps(self) -> np.ndarray:
+        """(6,) int, the dead times in servo periods, ``dead_time / servo_period``."""
+        steps = np.array([_servo_periods("dead_time", t, self.servo_period, minimum=0) for t in self.dead_time], dtype=np.int64)
+        steps.setflags(write=False)
+        return steps
 
     @property
     def n_elastic(self) -> int:
@@ -273,6 +294,15 @@ def _checked(name, value, *, shape, check):
         arr = as_vector(name, raw.ravel(), size=size).reshape(shape)
     _CHECKS[check](name, arr)
     return readonly(arr)
+
+
+def _servo_periods(name, value, servo_period, *, minimum):
+    """``value / servo_period`` (both s) as an int >= ``minimum``; a clear error unless it is whole."""
+    steps = round(value / servo_period)
+    if steps < minimum or abs(steps * servo_period - value) > 1e-9 * servo_period:
+        whole = "a positive whole" if minimum else "a whole"
+        raise ValueError(f"{name}: expected {whole} multiple of the servo period {servo_period:g} s, got {value:g} s")
+    return int(steps)
 
 
 def _require(name, ok, expected, arr):
