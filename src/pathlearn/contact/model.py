@@ -90,9 +90,9 @@ class Contour:
 
     centre: np.ndarray
     radius: float
-    orders: np.ndarray = ()
-    amplitudes: np.ndarray = ()
-    phases: np.ndarray = ()
+    orders: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    amplitudes: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    phases: np.ndarray = field(default_factory=lambda: np.zeros(0))
     side: str = "outside"
 
     def __post_init__(self):
@@ -143,7 +143,7 @@ class Contour:
 
     def nominal(self) -> Contour:
         """The same contour without its irregularities: what is known of it in advance."""
-        return dataclasses.replace(self, orders=(), amplitudes=(), phases=())
+        return dataclasses.replace(self, orders=np.zeros(0, dtype=np.int64), amplitudes=np.zeros(0), phases=np.zeros(0))
 
     def radius_at(self, theta) -> np.ndarray:
         """Contour radius ``r(theta)`` (n,) m at angles ``theta`` (n,) rad."""

@@ -9,7 +9,7 @@ memory needed is that of the results; the inverse works through the samples in c
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
@@ -81,7 +81,7 @@ class Kinematics:
     a: np.ndarray
     alpha: np.ndarray
     theta_offset: np.ndarray
-    tool_offset: np.ndarray = (0.0, 0.0, 0.0)
+    tool_offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
     position_min: np.ndarray | None = None
     position_max: np.ndarray | None = None
 
@@ -107,10 +107,11 @@ class Kinematics:
         out = self._frames(qb, 0, 7)
         return out[0] if single else out
 
-    def _frame(self, qb: np.ndarray, f: int, with_rotation: bool) -> tuple[np.ndarray, np.ndarray | None]:
-        """Origin ``(n, 3)`` m and (optionally) rotation ``(n, 3, 3)`` of frame ``f``, in chunks."""
+    def _frame(self, qb: np.ndarray, f: int, with_rotation: bool) -> tuple[np.ndarray, np.ndarray]:
+        """Origin ``(n, 3)`` m and rotation ``(n, 3, 3)`` (``(0, 3, 3)`` unless ``with_rotation``)
+        of frame ``f``, in chunks."""
         n = qb.shape[0]
-        p, R = np.empty((n, 3)), np.empty((n, 3, 3)) if with_rotation else None
+        p, R = np.empty((n, 3)), np.empty((n if with_rotation else 0, 3, 3))
         for lo in range(0, n, _CHUNK):
             T = self._frames(qb[lo : lo + _CHUNK], f, f)[:, 0]
             p[lo : lo + _CHUNK] = T[:, :3, 3]

@@ -156,7 +156,8 @@ def learn_path(
     noise = np.maximum.reduce([model.noise_std, resolution / np.sqrt(12.0), np.full(n, 1e-12)])
     trials = Corrector(q_des, robot.limits, robot.dt, max_dev, q_cutoff)
 
-    runs, history = [], []
+    runs: list[Run] = []
+    history: list[Iteration] = []
 
     def record(commands, best_crit, limited, update):
         run = _checked_run(robot, robot.execute(commands), commands)
@@ -171,7 +172,7 @@ def learn_path(
     best_err, best_crit, _ = record(q_des, np.inf, (), None)
     best, reference, since_progress = 0, best_crit, 0
     step = np.ones(n)
-    choices = [None] * n
+    choices: list = [None] * n  # PriorChoice of each joint once the first correction is made
     du = None  # correction from the best run, recomputed when the best changes
     stop_reason = f"{iterations} iterations done"
     with tqdm(total=iterations, desc="learn_path", unit="run", disable=not progress) as bar:
@@ -186,9 +187,9 @@ def learn_path(
                 stop_reason = notes[-1]
                 break
             update = Update(
-                noise_std=[c.noise_std for c in choices],
-                prior_std=[c.prior_std for c in choices],
-                smoothness=[c.smoothness for c in choices],
+                noise_std=np.array([c.noise_std for c in choices]),
+                prior_std=np.array([c.prior_std for c in choices]),
+                smoothness=np.array([c.smoothness for c in choices]),
                 step=step,
             )
             err, crit, accepted = record(trial, best_crit, notes, update)

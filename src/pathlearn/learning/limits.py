@@ -79,7 +79,7 @@ class Corrector:
             spread = ndimage.maximum_filter1d(bad.astype(float), int(4 * _TAPER) + 1, axis=0)
             local *= 1.0 - 0.5 * ndimage.gaussian_filter1d(spread, _TAPER, axis=0, mode="nearest")
         else:
-            stuck = bad.any(axis=0)
+            stuck = np.asarray(bad.any(axis=0))
             local[:, stuck] = 0.0
             if not np.any(local * change):
                 return None, [f"no step fits the speed/acceleration limits on joints {_joints(bad)}"]

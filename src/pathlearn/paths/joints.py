@@ -64,6 +64,7 @@ def to_joints(path: Path, kinematics: Kinematics, q0=None, *, limits: JointLimit
         raise TypeError(f"kinematics: expected a pathlearn.kinematics.Kinematics{hint}, got {type(kinematics).__name__}")
     if limits is not None and not isinstance(limits, JointLimits):
         raise TypeError(f"limits: expected a pathlearn.JointLimits, got {type(limits).__name__}")
+    branch: np.ndarray | tuple[float, float, float]
     if q0 is None:
         branch, q_ref = (1.0, 1.0, 1.0), None
     else:

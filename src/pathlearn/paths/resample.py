@@ -53,9 +53,12 @@ def resample(x, dt: float, *, source_dt: float | None = None):
         rotation = Slerp(t_old, Rotation.from_matrix(x.rotation))(t_new).as_matrix()
         return Path(dt=dt, position=position, rotation=rotation, name=x.name)
     carried = carried_period(x)
-    if source_dt is None and carried is None:
+    if source_dt is not None:
+        source = check_dt("source_dt", source_dt)
+    elif carried is not None:
+        source = carried
+    else:
         raise ValueError("source_dt: expected the period (s) of a bare array, got None (or pass a TimeSeries or a Path)")
-    source = check_dt("source_dt", source_dt) if source_dt is not None else carried
     if carried is not None and abs(carried - source) > 1e-9 * source:
         raise PeriodError(f"source_dt: {source:g} s, but x carries the period {carried:g} s")
     q = as_signal("x", x, min_samples=2)

@@ -8,6 +8,8 @@ the same run.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from .._validation import as_positive, as_vector, check_dt, check_samples
@@ -36,7 +38,7 @@ class _Curve:
     """A chain of segments, each ``(length, f)`` with ``f(s) -> (n, 3)`` for local arc length s."""
 
     def __init__(self):
-        self.segments: list[tuple[float, callable]] = []
+        self.segments: list[tuple[float, Callable[[np.ndarray], np.ndarray]]] = []
 
     def line(self, start, end) -> "_Curve":
         start, end = np.asarray(start, float), np.asarray(end, float)
