@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
+from pathlib import Path
 
 import numpy as np
 
@@ -29,27 +31,28 @@ def _circle(args) -> int:
 
 
 def _demo(args) -> int:
-    import time
-    from pathlib import Path
-
+    start = time.perf_counter()  # runtime_s: the whole demo, from here to the figures written
     from .reports import format_table1, format_table2, format_table3
     from .reports.demo import run_demo
-    from .reports.report import write_figures, write_json, write_markdown
+    from .reports.figures import write_figures
+    from .reports.json_layout import demo_json, write_json
+    from .reports.report import write_markdown
 
-    start = time.perf_counter()
-    demo = run_demo(seed=args.seed, quick=args.quick, progress=not args.no_progress)
     out = Path(args.out)
+    json_path = Path(args.json) if args.json else out / "results.json"
     out.mkdir(parents=True, exist_ok=True)
+    json_path.parent.mkdir(parents=True, exist_ok=True)
+    demo = run_demo(seed=args.seed, quick=args.quick, progress=not args.no_progress)
     figures = write_figures(demo, out)
-    demo.results["runtime_s"] = time.perf_counter() - start  # the whole demo, figures included
-    json_path = write_json(demo.results, args.json or out / "results.json")
-    report = write_markdown(demo, figures, out)
-    print(format_table1(demo.results["table1"]))
+    runtime_s = time.perf_counter() - start
+    write_json(demo_json(demo, runtime_s), json_path)
+    report = write_markdown(demo, out, runtime_s)
+    print(format_table1(demo.table1.table()))
     print()
-    print(format_table2(demo.results["table2"]))
+    print(format_table2([row.table() for row in demo.table2]))
     print()
-    print(format_table3(demo.results["table3"]))
-    print(f"\nruntime {demo.results['runtime_s']:.1f} s; wrote {json_path}, {report} and {len(figures)} figures to {out}/")
+    print(format_table3(demo.table3.table()))
+    print(f"\nruntime {runtime_s:.1f} s; wrote {json_path}, {report} and {len(figures)} figures to {out}/")
     return 0
 
 

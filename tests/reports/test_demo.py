@@ -1,24 +1,17 @@
-"""The quick demo end to end: structure of its JSON and sane orders of magnitude."""
-
-import json
+"""The quick demo end to end: structure of its JSON, sane orders of magnitude, and the JSON, the
+report and the printed tables reading the same typed results."""
 
 import pytest
 
-from pathlearn.cli import main
-from pathlearn.reports import PAPER
+from pathlearn.reports import PAPER, format_table1
+from pathlearn.reports.figures import FIGURES
+from pathlearn.reports.json_layout import demo_json
 
 CRITERIA = [f"joint{j}_mrad" for j in range(1, 7)] + ["pose_mm", "path_mm", "trailing_mm"]
 
 
-@pytest.fixture(scope="module")
-def demo(tmp_path_factory):
-    out = tmp_path_factory.mktemp("demo")
-    assert main(["demo", "--quick", "--no-progress", "--out", str(out), "--json", str(out / "numbers.json"), "--seed", "3"]) == 0
-    return out, json.loads((out / "numbers.json").read_text())
-
-
-def test_json_layout(demo):
-    _, r = demo
+def test_json_layout(quick_demo):
+    r = quick_demo.json
     assert set(r["table1"]) == {"without", "commands", "feedforward"}
     for column in r["table1"].values():
         assert list(column) == CRITERIA
@@ -35,11 +28,27 @@ def test_json_layout(demo):
         assert set(row) == {"test", "speed_mm_s", "controller", "measured_mm", "contour_difference_mm", "sensed_total_mm", "true_mm"}
     assert r["table3"][0]["contour_difference_mm"] is None
     assert len(r["force_terms"]["with_force_terms_mm"]) == len(r["force_terms"]["without_force_terms_mm"])
-    assert r["runtime_s"] > 0 and r["seed"] == 3 and r["quick"] is True
+    assert r["runtime_s"] > 0 and r["seed"] == quick_demo.seed and r["quick"] is True
 
 
-def test_learning_reduces_the_error_by_orders_of_magnitude(demo):
-    _, r = demo
+def test_json_is_the_typed_result(quick_demo):
+    """Every number in the JSON comes from the DemoResult the command line got (runtime aside)."""
+    r, demo = quick_demo.json, quick_demo.result
+    assert r == demo_json(demo, r["runtime_s"])
+    assert r["table1"]["commands"]["pose_mm"] == demo.table1.commands.encoders.pose_mean * 1e3
+    assert r["table2"][3]["feedforward_mm"] == demo.table2[3].feedforward.encoders.pose_mean * 1e3
+    assert r["true"]["table2"][0]["without_mm"] == demo.table2[0].without.true.pose_mean * 1e3
+    assert r["table3"][6]["measured_mm"] == demo.table3.rows[6].errors.measured_mm
+
+
+def test_table1_reuses_the_errors_learning_computed(quick_demo):
+    learned = quick_demo.result.table1.learning.learned
+    assert quick_demo.result.table1.without.encoders is learned.history[0].cartesian
+    assert quick_demo.result.table1.commands.encoders is learned.history[learned.best_iteration].cartesian
+
+
+def test_learning_reduces_the_error_by_orders_of_magnitude(quick_demo):
+    r = quick_demo.json
     t1 = r["table1"]
     assert 5.0 < t1["without"]["pose_mm"] < 60.0  # tens of ms lag at 375 mm/s
     assert t1["commands"]["pose_mm"] < t1["without"]["pose_mm"] / 20
@@ -53,10 +62,21 @@ def test_learning_reduces_the_error_by_orders_of_magnitude(demo):
     assert learning["pose_mm"][learning["best_iteration"]] == pytest.approx(t1["commands"]["pose_mm"])
 
 
-def test_outputs_are_written(demo):
-    out, _ = demo
+def test_diagnosis_of_every_table2_row(quick_demo):
+    rows = quick_demo.json["diagnosis"]["table2"]
+    assert [(d["path"], d["speed_mm_s"]) for d in rows] == [(p["path"], p["speed_mm_s"]) for p in PAPER["table2"]]
+    for d, row in zip(rows, quick_demo.result.table2):
+        joint_mean = row.feedforward.encoders.joint_mean
+        assert d["joint"] == int(joint_mean.argmax()) + 1 and d["joint_mean_mrad"] == pytest.approx(joint_mean.max() * 1e3)
+        assert sum(d["pose_by_quarter_mm"]) / 4 == pytest.approx(row.table()["feedforward_mm"], rel=1e-2)  # quarters of near-equal size
+
+
+def test_outputs_are_written(quick_demo):
+    out, r = quick_demo.out, quick_demo.json
     report = (out / "report.md").read_text()
     assert "## Table 1" in report and "## Table 2" in report
-    for name in ("fig2_projection.png", "fig5_error_along_circle.png", "learning_curve.png", "table2_feedforward.png", "table2_error_along_paths.png", "fig7_sensed_minus_measured.png"):
+    assert format_table1(r["table1"]) in report
+    assert f"wall time {r['runtime_s']:.1f} s" in report  # one runtime, measured once
+    for name in FIGURES.values():
         assert (out / name).stat().st_size > 10_000
         assert f"({name})" in report

@@ -1,0 +1,58 @@
+"""The demo's figures, drawn from its typed results into PNG files (no pyplot, no display needed)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import plots
+from .paper import PAPER
+from .results import DemoResult
+
+#: Figure key -> file name in the output folder.
+FIGURES = {
+    "projection": "fig2_projection.png",
+    "error_along_path": "fig5_error_along_circle.png",
+    "learning_curve": "learning_curve.png",
+    "table2": "table2_feedforward.png",
+    "table2_paths": "table2_error_along_paths.png",
+    "figure7": "fig7_sensed_minus_measured.png",
+}
+
+
+def write_figures(demo: DemoResult, out: Path) -> list[Path]:
+    """Draw the figures :data:`FIGURES` into the folder ``out``; returns their paths."""
+    out = Path(out)
+    dt = demo.dt
+
+    training = demo.training
+    ax = plots.plot_projection(demo.kinematics, training.q_des, {"actual (encoders), before learning": training.learned.runs[0].measured},
+                               title="Figure 2 analogue: hor. and vert. circles, gripper upside, 500 mm/s")
+    plots.save(ax, out / FIGURES["projection"])
+
+    history = demo.table1.learning.learned.history  # each execution's Cartesian errors, from the encoders
+    errors = {label: history[i].cartesian
+              for i, label in ((0, "before learning"), (1, "after 1st iteration"), (2, "after 2nd iteration")) if i < len(history)}
+    ax = plots.plot_error_along_path(errors, dt, title="Figure 5 analogue: error along Table 1's circle")
+    plots.save(ax, out / FIGURES["error_along_path"])
+
+    curves = {"pose error": [it.cartesian.pose_mean * 1e3 for it in history], "path error": [it.cartesian.path_mean * 1e3 for it in history]}
+    ax = plots.plot_learning_curve(np.arange(len(history)), curves, title="Learning Table 1's circle: error of each execution")
+    plots.save(ax, out / FIGURES["learning_curve"])
+
+    ax = plots.plot_table2([row.table() for row in demo.table2], PAPER["table2"])
+    plots.save(ax, out / FIGURES["table2"])
+
+    _, axes = plots.grid(len(demo.table2))
+    for ax, row in zip(axes, demo.table2):
+        plots.plot_error_along_path({"without": row.without.encoders, "feedforward": row.feedforward.encoders}, dt, ax=ax,
+                                    title=f"{row.path}, {row.speed_mm_s} mm/s")
+    plots.save(axes[0], out / FIGURES["table2_paths"])
+
+    t3 = demo.table3
+    curves = {f"{v} mm/s": values for v, values in zip(t3.figure7_speeds, t3.figure7_mm)}
+    ax = plots.plot_figure7(t3.figure7_angle, curves,
+                            title="Figure 7 analogue: sensed minus measured radial position, learned feedforward")
+    plots.save(ax, out / FIGURES["figure7"])
+    return [out / name for name in FIGURES.values()]

@@ -1,0 +1,312 @@
+"""The demo's experiments as typed results: what the tables, the report, the figures and the JSON read.
+
+Errors are kept as :class:`pathlearn.metrics.PathErrors` (SI: rad and m) or, for the contact
+evaluation, as :class:`pathlearn.contact.TrackingTest` (mm, as its names say). The ``table``
+methods give the numbers in the paper's units and the JSON's layout (mrad and mm), so the printed
+tables and the JSON read the same values.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..contact import ContourContact, TrackingEvaluation, TrackingTest
+from ..feedforward import Feedforward
+from ..identification import JointModels
+from ..interfaces import Run
+from ..kinematics import Kinematics
+from ..learning import LearnResult
+from ..metrics import PathErrors
+from .contact_setup import FIGURE7_TESTS
+
+#: Table 1's columns, in the paper's order.
+TABLE1_COLUMNS = ("without", "commands", "feedforward")
+
+
+@dataclass(frozen=True, eq=False)
+class RunErrors:
+    """The errors of one execution against its desired path.
+
+    Attributes
+    ----------
+    encoders : PathErrors, from the motor encoders (what the learning sees, as in the paper)
+    true : PathErrors, from the simulator's link-side angles (what a laser tracker would see)
+    """
+
+    encoders: PathErrors
+    true: PathErrors
+
+
+@dataclass(frozen=True, eq=False)
+class LearnedPath:
+    """A path whose commands were learned.
+
+    Attributes
+    ----------
+    name : str, the paper's name of the path (or ours, in contact)
+    speed_mm_s : int, mm/s
+    q_des : (N, 6) rad, the desired joint angles at the command period
+    learned : LearnResult, every execution and its encoder errors (``history[i].cartesian``)
+    """
+
+    name: str
+    speed_mm_s: int
+    q_des: np.ndarray
+    learned: LearnResult
+
+
+@dataclass(frozen=True, eq=False)
+class Table1Result:
+    """Table 1: Table 1's circle without learning, with the learned commands, with the feedforward.
+
+    Attributes
+    ----------
+    learning : LearnedPath, the circle and its learning
+    without, commands, feedforward : RunErrors, the three columns
+    static_deflection_m : float m, the gears' sag under gravity at rest at the start of the
+        circle, which the motor encoders cannot see: a static part of every true error
+    """
+
+    learning: LearnedPath
+    without: RunErrors
+    commands: RunErrors
+    feedforward: RunErrors
+    static_deflection_m: float
+
+    def table(self, *, true: bool = False) -> dict[str, dict[str, float]]:
+        """Column -> the paper's nine criteria (mrad, mm), from the encoders or (``true``) the link side."""
+        return {c: getattr(getattr(self, c), "true" if true else "encoders").table() for c in TABLE1_COLUMNS}
+
+
+@dataclass(frozen=True)
+class Diagnosis:
+    """Where the encoder errors of one run lie (see :func:`pathlearn.reports.analysis.diagnose`).
+
+    Attributes
+    ----------
+    joint : int, 0-based, the joint with the largest mean error
+    joint_mean_rad : float rad, its mean error
+    reversals : int, direction reversals of that joint along the desired path
+    near_reversals_rad, elsewhere_rad : float rad or None, its mean error from 40 ms before to
+        80 ms after a reversal (where friction changes sign) and elsewhere; None when either part is empty
+    quarter_pose_m : tuple of 4 float m, mean pose error in each quarter of the run
+    worst_quarter_tcp_m : tuple of 3 float m, mean desired TCP position in the worst quarter
+    """
+
+    joint: int
+    joint_mean_rad: float
+    reversals: int
+    near_reversals_rad: float | None
+    elsewhere_rad: float | None
+    quarter_pose_m: tuple[float, ...]
+    worst_quarter_tcp_m: tuple[float, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class Table2Row:
+    """One row of Table 2: a path at one speed without and with the feedforward.
+
+    Attributes
+    ----------
+    path : str, the paper's name of the path
+    speed_mm_s : int, mm/s
+    q_des : (N, 6) rad, the desired joint angles
+    without, feedforward : RunErrors
+    diagnosis : Diagnosis of the feedforward run's encoder errors
+    """
+
+    path: str
+    speed_mm_s: int
+    q_des: np.ndarray
+    without: RunErrors
+    feedforward: RunErrors
+    diagnosis: Diagnosis
+
+    def table(self, *, true: bool = False) -> dict:
+        """``path``, ``speed_mm_s`` and the mean Cartesian pose errors ``without_mm``, ``feedforward_mm``."""
+        side = "true" if true else "encoders"
+        return {
+            "path": self.path,
+            "speed_mm_s": self.speed_mm_s,
+            "without_mm": getattr(self.without, side).pose_mean * 1e3,
+            "feedforward_mm": getattr(self.feedforward, side).pose_mean * 1e3,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Table3Row:
+    """One test of Table 3.
+
+    Attributes
+    ----------
+    test : int, 1-7 (test 1 is the reference)
+    speed_mm_s : int, mm/s
+    controller : str, ``"feedforward"`` (eq. 5) or ``"original"`` (commands = desired joints)
+    errors : TrackingTest, mean radial errors along the contour (mm) and their per-angle arrays
+    run : Run, the execution
+    """
+
+    test: int
+    speed_mm_s: int
+    controller: str
+    errors: TrackingTest
+    run: Run
+
+    def table(self) -> dict:
+        """The row in the paper's layout: test, speed, controller and the four errors in mm."""
+        e = self.errors
+        return {
+            "test": self.test,
+            "speed_mm_s": self.speed_mm_s,
+            "controller": self.controller,
+            "measured_mm": e.measured_mm,
+            "contour_difference_mm": e.contour_difference_mm,
+            "sensed_total_mm": e.sensed_total_mm,
+            "true_mm": e.true_mm,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class ForceTerms:
+    """Eq. (5) against eq. (4) trained on the same data, in paired runs (same noise) along the contour.
+
+    Attributes
+    ----------
+    speeds_mm_s : tuple of int, mm/s
+    with_terms, without_terms : tuple of TrackingTest, one per speed, eq. (5) and eq. (4)
+    with_pose_m, without_pose_m : tuple of float m, mean Cartesian pose error (encoders) per speed
+    largest_force_correction_rad : (n_joints,) rad, largest share of the force terms in the commands
+    repeatability_mm : float mm, measured error of test 1 minus that of test 2 (absolute)
+    """
+
+    speeds_mm_s: tuple[int, ...]
+    with_terms: tuple[TrackingTest, ...]
+    without_terms: tuple[TrackingTest, ...]
+    with_pose_m: tuple[float, ...]
+    without_pose_m: tuple[float, ...]
+    largest_force_correction_rad: np.ndarray
+    repeatability_mm: float
+
+    @property
+    def mean_with_mm(self) -> float:
+        """mm, mean measured radial error with the force terms."""
+        return float(np.array([t.measured_mm for t in self.with_terms]).mean())
+
+    @property
+    def mean_without_mm(self) -> float:
+        """mm, mean measured radial error without the force terms."""
+        return float(np.array([t.measured_mm for t in self.without_terms]).mean())
+
+    @property
+    def relative_change(self) -> float:
+        """Relative change of the mean measured error that the force terms bring (negative: better)."""
+        return float(self.mean_with_mm / self.mean_without_mm - 1.0)
+
+    def table(self) -> dict:
+        """The comparison in the JSON's layout (mm, urad)."""
+        out = {"speeds_mm_s": list(self.speeds_mm_s)}
+        for key, tests, pose in (("with_force_terms", self.with_terms, self.with_pose_m), ("without_force_terms", self.without_terms, self.without_pose_m)):
+            out[f"{key}_mm"] = [t.measured_mm for t in tests]
+            out[f"{key}_true_mm"] = [t.true_mm for t in tests]
+            out[f"{key}_pose_mm"] = [v * 1e3 for v in pose]
+        out["mean_with_mm"] = self.mean_with_mm
+        out["mean_without_mm"] = self.mean_without_mm
+        out["relative_change"] = self.relative_change
+        out["largest_force_correction_urad"] = (self.largest_force_correction_rad * 1e6).tolist()
+        out["repeatability_mm"] = self.repeatability_mm
+        return out
+
+
+@dataclass(frozen=True)
+class ContactNoise:
+    """Measurement noise of the contact robot: ``encoder_counts`` (counts), ``force_N`` (N), ``torque_N_m`` (N m)."""
+
+    encoder_counts: float
+    force_N: float
+    torque_N_m: float
+
+
+@dataclass(frozen=True, eq=False)
+class Table3Result:
+    """Section 4 on the simulated robot: Table 3, Figure 7 and the force terms.
+
+    Attributes
+    ----------
+    rows : tuple of Table3Row, the seven tests
+    evaluation : TrackingEvaluation of the seven tests (test 1 the reference)
+    force_terms : ForceTerms
+    training : tuple of LearnedPath, the training paths in contact
+    feedforward : Feedforward, eq. (5) (``n_f = 7``), used in tests 1-5
+    feedforward_positions_only : Feedforward, eq. (4), trained on the same data
+    contact : ContourContact, the set-up (with its sensor)
+    noise : ContactNoise
+    q_des : dict, speed mm/s -> (N, 6) rad, the tracking paths
+    limited : tuple of str, what :func:`pathlearn.learning.within_limits` did to the commands
+    iterations : int, learning iterations of each training path
+    """
+
+    rows: tuple[Table3Row, ...]
+    evaluation: TrackingEvaluation
+    force_terms: ForceTerms
+    training: tuple[LearnedPath, ...]
+    feedforward: Feedforward
+    feedforward_positions_only: Feedforward
+    contact: ContourContact
+    noise: ContactNoise
+    q_des: dict
+    limited: tuple[str, ...]
+    iterations: int
+
+    def table(self) -> list[dict]:
+        """The seven rows in the paper's layout (mm)."""
+        return [row.table() for row in self.rows]
+
+    @property
+    def figure7_angle(self) -> np.ndarray:
+        """(M,) rad, contour angles of :attr:`figure7_mm` (from world x towards world y)."""
+        return self.evaluation.angle
+
+    @property
+    def figure7_speeds(self) -> tuple[int, ...]:
+        """mm/s of the rows of :attr:`figure7_mm`."""
+        return tuple(self.rows[t - 1].speed_mm_s for t in FIGURE7_TESTS)
+
+    @property
+    def figure7_mm(self) -> np.ndarray:
+        """(3, M) mm, ``|sensed - measured radial position|`` along the contour for the tests
+        :data:`~pathlearn.reports.contact_setup.FIGURE7_TESTS` (31, 125 and 375 mm/s): Figure 7 of the paper."""
+        return self.evaluation.figure7_mm[[t - 1 for t in FIGURE7_TESTS]]
+
+
+@dataclass(frozen=True, eq=False)
+class DemoResult:
+    """Everything ``pathlearn demo`` measured.
+
+    Attributes
+    ----------
+    seed : int, seed of the measurement noise and the excitation
+    quick : bool, whether the learning ran 5 iterations instead of 20
+    kinematics : Kinematics of the simulated robot
+    dt : float s, its command period
+    model : JointModels, identified from the slow motion with excitation
+    table1 : Table1Result
+    training : LearnedPath, Table 2's first path, whose learned commands trained the feedforward
+    feedforward : Feedforward, eq. (4), used in Table 1's last column and in Table 2
+    limited : tuple of str, what :func:`pathlearn.learning.within_limits` did to the feedforward's commands
+    table2 : tuple of Table2Row
+    table3 : Table3Result
+    """
+
+    seed: int
+    quick: bool
+    kinematics: Kinematics
+    dt: float
+    model: JointModels
+    table1: Table1Result
+    training: LearnedPath
+    feedforward: Feedforward
+    limited: tuple[str, ...]
+    table2: tuple[Table2Row, ...]
+    table3: Table3Result
