@@ -28,20 +28,20 @@ def write_figures(demo: DemoResult, out: Path) -> list[Path]:
 
     training = demo.training
     ax = plots.plot_projection(demo.kinematics, training.q_des, {"actual (encoders), before learning": training.learned.runs[0].measured},
-                               title="Figure 2 analogue: hor. and vert. circles, gripper upside, 500 mm/s")
+                               ax=plots.axes(), title="Figure 2 analogue: hor. and vert. circles, gripper upside, 500 mm/s")
     plots.save(ax, out / FIGURES["projection"])
 
     history = demo.table1.learning.learned.history  # each execution's Cartesian errors, from the encoders
     errors = {label: history[i].cartesian
               for i, label in ((0, "before learning"), (1, "after 1st iteration"), (2, "after 2nd iteration")) if i < len(history)}
-    ax = plots.plot_error_along_path(errors, dt, title="Figure 5 analogue: error along Table 1's circle")
+    ax = plots.plot_error_along_path(errors, dt, ax=plots.axes(), title="Figure 5 analogue: error along Table 1's circle")
     plots.save(ax, out / FIGURES["error_along_path"])
 
     curves = {"pose error": [it.cartesian.pose_mean * 1e3 for it in history], "path error": [it.cartesian.path_mean * 1e3 for it in history]}
-    ax = plots.plot_learning_curve(np.arange(len(history)), curves, title="Learning Table 1's circle: error of each execution")
+    ax = plots.plot_learning_curve(np.arange(len(history)), curves, ax=plots.axes(), title="Learning Table 1's circle: error of each execution")
     plots.save(ax, out / FIGURES["learning_curve"])
 
-    ax = plots.plot_table2([row.table() for row in demo.table2], PAPER["table2"])
+    ax = plots.plot_table2([row.table() for row in demo.table2], PAPER["table2"], ax=plots.axes(plots.WIDE))
     plots.save(ax, out / FIGURES["table2"])
 
     _, axes = plots.grid(len(demo.table2))
@@ -52,7 +52,7 @@ def write_figures(demo: DemoResult, out: Path) -> list[Path]:
 
     t3 = demo.table3
     curves = {f"{v} mm/s": values for v, values in zip(t3.figure7_speeds, t3.figure7_mm)}
-    ax = plots.plot_figure7(t3.figure7_angle, curves,
+    ax = plots.plot_figure7(t3.figure7_angle, curves, ax=plots.axes(),
                             title="Figure 7 analogue: sensed minus measured radial position, learned feedforward")
     plots.save(ax, out / FIGURES["figure7"])
     return [out / name for name in FIGURES.values()]

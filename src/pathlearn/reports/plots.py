@@ -1,22 +1,31 @@
 """Figures of the paper's kind. The only module that imports matplotlib.
 
-Every function takes ``ax=None`` (a new figure when omitted), returns the axes and never calls
-``show()``.
+Every plot function takes ``ax=None`` (a new pyplot figure when omitted, drawn by whatever backend
+the caller uses), returns the axes and never calls ``show()``. Nothing here selects a backend:
+:func:`axes`, :func:`grid` and :func:`save` work on :class:`matplotlib.figure.Figure` objects,
+which write PNG files without pyplot, so the report's figures need no display.
 """
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+#: inch, size of a figure with one axes, and of the wide Table 2 bar chart.
+SIZE, WIDE = (6.5, 4.8), (10.0, 6.5)
 
 
-def _axes(ax, size=(6.5, 4.8)):
+def _axes(ax, size=SIZE):
     if ax is None:
+        import matplotlib.pyplot as plt  # only for interactive use: the caller's backend
+
         _, ax = plt.subplots(figsize=size, layout="constrained")
     return ax
+
+
+def axes(size=SIZE):
+    """The axes of a new :class:`~matplotlib.figure.Figure` of ``size`` inches, outside pyplot."""
+    return Figure(figsize=size, layout="constrained").subplots()
 
 
 def _finish(ax, xlabel: str, ylabel: str, title: str, *, grid: str | None = "both"):
@@ -66,7 +75,7 @@ def plot_learning_curve(iterations, series: dict, *, ax=None, title=None):
 
 def plot_table2(rows: list[dict], paper: list[dict] | None = None, *, ax=None, title=None):
     """Table 2 as bars: pose error [mm] without and with feedforward, ours (and the paper's as markers)."""
-    ax = _axes(ax, size=(10.0, 6.5))
+    ax = _axes(ax, size=WIDE)
     x = np.arange(len(rows))
     labels = [f"{r['path']}\n{r['speed_mm_s']} mm/s" for r in rows]
     ax.bar(x - 0.2, [r["without_mm"] for r in rows], 0.4, label="without feedforward")
@@ -93,17 +102,16 @@ def plot_figure7(angle, curves: dict, *, ax=None, title=None):
 
 
 def save(ax, path) -> None:
-    """Write the figure of ``ax`` as PNG and close it."""
-    fig = ax.figure
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    """Write the figure of ``ax`` as PNG (120 dpi)."""
+    ax.figure.savefig(path, dpi=120)
 
 
 def grid(n: int, *, cols: int = 2):
-    """A figure with ``n`` axes in ``cols`` columns; returns (figure, flat list of the n axes)."""
+    """A new :class:`~matplotlib.figure.Figure` with ``n`` axes in ``cols`` columns, outside pyplot;
+    returns (figure, flat list of the n axes)."""
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(6.0 * cols, 3.2 * rows), layout="constrained", squeeze=False)
-    flat = list(axes.ravel())
+    fig = Figure(figsize=(6.0 * cols, 3.2 * rows), layout="constrained")
+    flat = list(fig.subplots(rows, cols, squeeze=False).ravel())
     for ax in flat[n:]:
         ax.remove()
     return fig, flat[:n]
