@@ -1,6 +1,10 @@
+import os
+
 import pytest
 
+import pathlearn.reports.demo as demo_module
 from pathlearn.cli import main
+from pathlearn.reports import output
 
 
 def test_circle_prints_errors_without_learning(capsys):
@@ -19,3 +23,98 @@ def test_bad_input_is_an_error_message_not_a_traceback(capsys):
 def test_unknown_command_exits_with_usage():
     with pytest.raises(SystemExit):
         main(["fly"])
+
+
+@pytest.mark.parametrize("verb, example", [([], "pathlearn demo"), (["circle"], "pathlearn circle"), (["demo"], "pathlearn demo")])
+def test_help_ends_with_an_example(capsys, verb, example):
+    with pytest.raises(SystemExit) as exit_:
+        main([*verb, "--help"])
+    assert exit_.value.code == 0
+    lines = capsys.readouterr().out.rstrip().splitlines()
+    assert lines[-2] == "example:" and lines[-1].startswith(f"  {example}")
+
+
+class WorkStarted(Exception):
+    """Raised instead of running the demo: the output paths were accepted."""
+
+
+@pytest.fixture
+def no_demo(monkeypatch):
+    def run_demo(**kwargs):
+        raise WorkStarted
+
+    monkeypatch.setattr(demo_module, "run_demo", run_demo)
+
+
+def refused(capsys, argv, flag):
+    """main(argv) exits 2 before any work with one line on stderr about ``flag``; returns it."""
+    assert main(["demo", "--no-progress", *argv]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and err.startswith(f"pathlearn: error: {flag}: ")
+    return err
+
+
+def test_out_under_a_file_is_refused(capsys, no_demo, tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    assert "notes.txt is a file, not a folder" in refused(capsys, ["--out", str(tmp_path / "notes.txt" / "x")], "--out")
+    assert "notes.txt is a file, not a folder" in refused(capsys, ["--out", str(tmp_path / "notes.txt")], "--out")
+    assert "is a file" in refused(capsys, ["--out", "/etc/passwd/x"], "--out")
+
+
+@pytest.mark.skipif(not os.path.isdir("/sys/kernel"), reason="needs Linux's /sys, which not even root may write")
+def test_unwritable_folders_are_refused(capsys, no_demo, tmp_path):
+    assert "cannot write into /sys" in refused(capsys, ["--out", "/sys/pathlearn-out"], "--out")
+    assert "cannot write into /sys" in refused(capsys, ["--out", "/sys"], "--out")
+    assert "cannot write into /sys" in refused(capsys, ["--out", str(tmp_path), "--json", "/sys/x/numbers.json"], "--json")
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0, reason="root writes into read-only folders")
+def test_read_only_folder_is_refused(capsys, no_demo, tmp_path):
+    folder = tmp_path / "ro"
+    folder.mkdir(mode=0o555)
+    assert "cannot write into" in refused(capsys, ["--out", str(folder / "out")], "--out")
+
+
+def test_bad_json_paths_are_refused(capsys, no_demo, tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    assert "is a file, not a folder" in refused(capsys, ["--out", str(tmp_path / "o"), "--json", str(tmp_path / "notes.txt" / "n.json")], "--json")
+    assert "is a folder, expected a file name" in refused(capsys, ["--out", str(tmp_path / "o"), "--json", str(tmp_path)], "--json")
+    assert not (tmp_path / "o").exists()  # nothing made before the checks pass
+
+
+def test_user_files_are_not_overwritten_without_force(capsys, no_demo, tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "report.md").write_text("my own report")
+    err = refused(capsys, ["--out", str(out)], "--out")
+    assert "holds report.md, not written by pathlearn demo; use --force" in err
+    mine = tmp_path / "numbers.json"
+    mine.write_text("{}")
+    err = refused(capsys, ["--out", str(tmp_path / "new"), "--json", str(mine)], "--json")
+    assert f"{mine} exists and was not written by pathlearn demo; use --force" in err
+    assert (out / "report.md").read_text() == "my own report" and mine.read_text() == "{}"
+    with pytest.raises(WorkStarted):
+        main(["demo", "--out", str(out), "--force"])
+    with pytest.raises(WorkStarted):
+        main(["demo", "--out", str(tmp_path / "new"), "--json", str(mine), "--force"])
+
+
+def test_a_folder_an_earlier_demo_wrote_is_reused(no_demo, tmp_path, monkeypatch):
+    out = tmp_path / "pathlearn-out"
+    out.mkdir()
+    output.record(out, out / output.DEFAULT_JSON)
+    for path in output.demo_files(out, out / output.DEFAULT_JSON):
+        path.write_text("from an earlier demo")
+    (out / "my-notes.txt").write_text("mine")
+    with pytest.raises(WorkStarted):
+        main(["demo", "--out", str(out)])
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(WorkStarted):  # the default folder of the README's quick start
+        main(["demo"])
+
+
+def test_a_new_output_folder_is_made_before_the_work(no_demo, tmp_path):
+    out = tmp_path / "a" / "b"
+    with pytest.raises(WorkStarted):
+        main(["demo", "--out", str(out), "--json", str(tmp_path / "c" / "numbers.json")])
+    assert out.is_dir() and (tmp_path / "c").is_dir()
