@@ -40,6 +40,9 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
     seed : int, seed of the robot's measurement noise and the identification excitation
     quick : bool, fewer learning iterations (5 instead of 20), for tests
     progress : bool, print stages and progress bars to stderr
+
+    Table 3 runs in a spawned process, which imports the caller's main module again: a script
+    that calls this needs the ``if __name__ == "__main__":`` guard.
     """
     iterations = 5 if quick else 20
     robot = ManutecR3(seed=seed)
@@ -51,12 +54,14 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
         ident_run = robot.execute(training_motion(robot, period=LEARNING_PERIOD, seed=seed))
         model = identify(ident_run.command, ident_run.measured, dt=ident_run.dt, period=LEARNING_PERIOD)
 
-        stage("", 2, n_stages, "Table 3 (contour tracking in contact, verified with the compliant sensor) starts in a second process", progress)
-        table3 = pool.submit(run_table3, model, parameters=robot.parameters, seed=seed, quick=quick, progress=False)
-
-        stage("", 3, n_stages, f"learning the commands of Table 1's circle ({iterations} iterations)", progress)
+        stage("", 2, n_stages, f"learning the commands of Table 1's circle ({iterations} iterations)", progress)
         q1 = ex.joint_path(robot, ex.TABLE1_PATH, TABLE1_SPEED)[1]
         table1_learning = LearnedPath(ex.TABLE1_PATH, TABLE1_SPEED, q1, learn_path(robot, q1, model, iterations=iterations, progress=progress))
+
+        # started only now, when this process has compiled (and cached) the simulator's and the
+        # learning's numba functions, so that a first run does not compile them twice
+        stage("", 3, n_stages, "Table 3 (contour tracking in contact, verified with the compliant sensor) starts in a second process", progress)
+        table3 = pool.submit(run_table3, model, parameters=robot.parameters, seed=seed, quick=quick, progress=False)
 
         stage("", 4, n_stages, f"training the feedforward on Table 2's first path ({iterations} iterations)", progress)
         q_train = ex.joint_path(robot, ex.TRAINING_PATH, TRAINING_SPEED)[1]
