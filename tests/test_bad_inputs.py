@@ -296,7 +296,7 @@ def _arrays(value):
 
 # being fixed on other branches of this change; removed when they land
 _PENDING = {
-    "execute period", "cli demo out under a file", "cli demo out unwritable", "cli demo json folder",
+    "execute period",
 }
 
 
