@@ -4,8 +4,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from pathlearn.sim import ManutecR3Parameters
-from pathlearn.sim._kernel import bias_forces, forward_dynamics, joint_frames, mass_matrix
+import pathlearn as pl
+from pathlearn.sim import ManutecR3, ManutecR3Parameters
+from pathlearn.sim._kernel import bias_forces, forward_dynamics, joint_frames, mass_matrix, tool_point
 from pathlearn.sim.manutec_r3 import numeric_model
 
 P = ManutecR3Parameters()
@@ -21,7 +22,11 @@ def _full_inertia(I):
 
 
 def mujoco_model(p: ManutecR3Parameters) -> mujoco.MjModel:
-    """An MJCF model built from the same parameters: six hinges, the payload as a welded child body."""
+    """An MJCF model built from the same parameters: six hinges, the payload as a welded child body.
+
+    The payload is given in the DH flange frame; ``flange_rotation`` turns it into joint 6's frame.
+    """
+    R = p.flange_rotation
     armature = p.motor_inertia * p.gear_ratio**2
     armature[: p.n_elastic] = 0.0
     inertias = np.array(p.link_inertias)
@@ -37,8 +42,8 @@ def mujoco_model(p: ManutecR3Parameters) -> mujoco.MjModel:
             f'<inertial pos="{_vec(p.link_coms[i])}" mass="{p.link_masses[i]:.17g}" fullinertia="{_full_inertia(inertias[i])}"/>'
         )
     xml += (
-        f'<body name="payload"><inertial pos="{_vec(p.payload_com)}" mass="{p.payload_mass:.17g}" '
-        f'fullinertia="{_full_inertia(p.payload_inertia)}"/></body>'
+        f'<body name="payload"><inertial pos="{_vec(R @ p.payload_com)}" mass="{p.payload_mass:.17g}" '
+        f'fullinertia="{_full_inertia(R @ p.payload_inertia @ R.T)}"/></body>'
     )
     xml += "</body>" * 6
     mjcf = (
@@ -173,7 +178,43 @@ def test_default_parameters_are_the_published_values_rotated_to_z_up():
     for I_ours, (i11, i22, i33, i21) in zip(P.link_inertias, inertias):
         I_m = np.array([[i11, i21, 0], [i21, i22, 0], [0, 0, i33]])
         np.testing.assert_allclose(I_ours, R @ I_m @ R.T, atol=1e-15)
-    np.testing.assert_allclose(P.payload_com, R @ [0.1, 0.25, 0.1], atol=1e-15)
+    # the payload is given in the DH flange frame, 180 deg about the flange axis from joint 6's frame
+    np.testing.assert_array_equal(P.flange_rotation, np.diag([-1.0, -1.0, 1.0]))
+    np.testing.assert_allclose(P.flange_rotation @ P.payload_com, R @ [0.1, 0.25, 0.1], atol=1e-15)
     np.testing.assert_allclose(P.link_masses, [1, 56.5, 26.4, 28.7, 5.2, 0.5])
     np.testing.assert_allclose(P.motor_inertia * P.gear_ratio**2, [14.3, 57.3, 4.68, 1.57, 1.13, 0.42], rtol=5e-3)  # rounded in the table
     np.testing.assert_allclose(P.gear_stiffness * P.gear_ratio[:3] ** 2 / 1e3, [474, 353, 209], rtol=3e-3)
+
+
+def test_changed_geometry_moves_the_simulated_flange_and_the_reported_kinematics_together(rng):
+    offsets = np.array(P.joint_offsets)
+    offsets[2, 2] = 0.80  # a longer upper arm
+    offsets[3, 0] = -0.20  # another wrist offset
+    offsets[5, 2] = 0.15  # a longer flange
+    far = pl.contact.ContourContact(pl.contact.Contour((5.0, 5.0, 1.0), 0.1))  # only to give the kernel its TCP
+    robot = ManutecR3(P.replace(joint_offsets=offsets), contact=far)
+    default = ManutecR3()
+    kin = robot.kinematics
+    np.testing.assert_allclose(kin.a[1:3], [0.80, 0.20], atol=1e-15)
+    chain = robot._chain
+    for q in rng.uniform(P.position_min, P.position_max, size=(30, 6)):
+        rot, origin = joint_frames(chain, q)
+        T = kin.frames(q)[6]
+        np.testing.assert_allclose(origin[5], T[:3, 3], rtol=0, atol=1e-12)  # the flange
+        np.testing.assert_allclose(rot[5] @ robot.parameters.flange_rotation, T[:3, :3], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(tool_point(chain, robot._contact, q), kin.forward(q)[0], rtol=0, atol=1e-12)
+    # and the geometry did change: the TCP at home moved by centimetres
+    assert np.linalg.norm(kin.position(robot.home) - default.kinematics.position(default.home)) > 0.1
+
+
+def test_payload_sits_where_the_reported_flange_frame_says(rng):
+    # a light link 6 and a payload: the merged body's centre of mass is the payload's, which the
+    # kinematics put at frames[6] @ payload_com
+    light = P.replace(link_masses=(1.0, 56.5, 26.4, 28.7, 5.2, 1e-12), payload_mass=10.0, payload_com=(0.03, -0.02, 0.2))
+    chain = numeric_model(light)[0]
+    kin = pl.kinematics.Kinematics(**light.kinematics_table)
+    for q in rng.uniform(P.position_min, P.position_max, size=(10, 6)):
+        rot, origin = joint_frames(chain, q)
+        expected = kin.frames(q)[6] @ [0.03, -0.02, 0.2, 1.0]
+        np.testing.assert_allclose(origin[5] + rot[5] @ chain.coms[5], expected[:3], rtol=0, atol=1e-12)
+

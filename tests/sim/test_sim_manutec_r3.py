@@ -207,6 +207,7 @@ def test_bad_overrides_raise_clear_errors(kwargs, error, match):
     [
         ({"joint_offsets": np.zeros((5, 3))}, pl.ShapeError, r"joint_offsets: expected shape \(6, 3\), got \(5, 3\)"),
         ({"joint_axes": np.ones((6, 3))}, ValueError, r"joint_axes: expected unit vectors"),
+        ({"joint_offsets": np.vstack([ManutecR3Parameters().joint_offsets[:5], [0.02, 0.0, 0.125]])}, ValueError, r"not the r3's spherical-wrist layout .* got a5 = -0.02"),
         ({"link_inertias": -np.ones((6, 3, 3))}, ValueError, r"link_inertias: expected symmetric positive definite"),
         ({"stiction_peak": 0.5}, ValueError, r"stiction_peak: expected stiction peak factors >= 1"),
         ({"gear_ratio": (1, 2, 3, 4, 5, 0)}, ValueError, r"gear_ratio: expected non-zero values"),

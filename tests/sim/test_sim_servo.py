@@ -9,7 +9,7 @@ from scipy.integrate import quad
 
 import pathlearn as pl
 from pathlearn.sim import ManutecR3
-from pathlearn.sim._kernel import _friction_impulse, bias_forces, equilibrium, simulate
+from pathlearn.sim._kernel import _friction_impulse, bias_forces, equilibrium, servo_into, simulate, speed_loop
 from pathlearn.sim.manutec_r3 import _current_loop_step
 
 
@@ -81,3 +81,73 @@ def test_equilibrium_balances_gravity_with_springs_and_holding_currents(q, paylo
     # the motor encoders read the command, quantized
     np.testing.assert_allclose(theta0, np.round(i[:ne] * q[:ne] / servo.count[:ne]) * servo.count[:ne], rtol=0, atol=1e-12)
     np.testing.assert_allclose(q0[ne:], np.round(i[ne:] * q[ne:] / servo.count[ne:]) * servo.count[ne:] / i[ne:], rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("error", "integral", "expected_ref", "expected_integral"),
+    [
+        (0.4, 0.01, 0.5 * (0.4 + 0.01 / 0.05), 0.01 + 1e-3 * 0.4),  # 0.3 A: linear, integrates
+        (20.0, 0.01, 7.0, 0.01),  # 10.1 A, clipped to +7 A: winding up further is refused
+        (-3.0, 1.0, 7.0, 1.0 - 1e-3 * 3.0),  # 0.5 * (-3 + 20) = 8.5 A, clipped; the error leads back out: integrates
+        (-20.0, -0.3, -7.0, -0.3),  # -13 A, clipped to -7 A, no further wind-up
+        (1.0, -0.5, -4.5, -0.5 + 1e-3),  # 0.5 * (1 - 10) = -4.5 A: linear
+    ],
+)
+def test_speed_loop_limits_the_current_and_does_not_wind_up(error, integral, expected_ref, expected_integral):
+    i_ref, new = speed_loop(error, integral, 0.5, 0.05, 7.0, 1e-3)
+    assert i_ref == pytest.approx(expected_ref, rel=1e-15)
+    assert new == pytest.approx(expected_integral, rel=1e-15)
+
+
+def _servo_step_python(servo, drives, reference, angle, speed, integral, current):
+    """One servo period of the cascade, written out in plain Python (floats, no numba)."""
+    torque, new_integral, new_current = [], [], []
+    for j in range(reference.size):
+        c = servo.count[j]
+        quantize = lambda x: c * np.floor(x / c + 0.5)  # noqa: E731
+        error = servo.kp[j] * (quantize(drives.ratio[j] * reference[j]) - quantize(angle[j])) - speed[j]
+        i_ref = servo.ks[j] * (error + integral[j] / servo.integral_time[j])
+        limit = drives.current_limit[j]
+        saturated = abs(i_ref) > limit
+        winds_up = saturated and error * i_ref > 0
+        new_integral.append(integral[j] if winds_up else integral[j] + servo.h * error)
+        i_ref = float(np.clip(i_ref, -limit, limit))
+        S = drives.current_step[j]
+        state = np.array([current[j, 0], current[j, 1], i_ref])
+        torque.append(drives.torque_constant[j] * (S[2] @ state))
+        new_current.append(S[:2] @ state)
+    return np.array(torque), np.array(new_integral), np.array(new_current)
+
+
+def test_servo_step_saturates_the_current_without_winding_up():
+    robot = ManutecR3()
+    servo, drives = robot._servo, robot._drives
+    reference = robot.home + np.array([0.05, -0.05, 0.0, 0.05, -0.05, 1e-4])  # a jump on five axes, a count or so on joint 6
+    angle = drives.ratio * robot.home
+    speed = np.array([0.0, 3.0, 0.5, -2.0, 0.0, 0.0])
+    integral = np.array([0.0, 0.01, -0.02, 0.0, 0.03, 0.0])
+    current = np.array([[1.0, 50.0], [-2.0, 0.0], [0.5, 0.0], [0.0, 0.0], [1.0, -10.0], [0.2, 0.0]])
+    expected = _servo_step_python(servo, drives, reference, angle, speed, integral, current)
+    got_integral, got_current, torque = integral.copy(), current.copy(), np.empty(6)
+    servo_into(servo, drives, reference, angle, speed, got_integral, got_current, torque)
+    np.testing.assert_allclose(torque, expected[0], rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(got_integral, expected[1], rtol=1e-14, atol=1e-18)
+    np.testing.assert_allclose(got_current, expected[2], rtol=1e-14, atol=1e-14)
+    # the jumps saturate axes 0, 1, 3, 4 (integrals held, current references at the limit);
+    # axes 2 and 5 stay linear and integrate
+    saturated = [0, 1, 3, 4]
+    i_ref = servo.ks * (servo.kp * (drives.ratio * (reference - robot.home)) - speed + integral / servo.integral_time)
+    assert np.all(np.abs(i_ref[saturated]) > 4 * drives.current_limit[saturated])
+    assert np.all(np.abs(i_ref[[2, 5]]) < drives.current_limit[[2, 5]])
+    np.testing.assert_array_equal(got_integral[saturated], integral[saturated])
+    assert np.all(got_integral[[2, 5]] != integral[[2, 5]])
+
+
+def test_every_kernel_compiled_once():
+    # runs last in tests/sim: every call so far, free and in contact, at 4, 8 and 12 ms, used
+    # one set of argument types per kernel (C-contiguous writable float64 arrays)
+    robot = ManutecR3(dt=0.004, contact=_contact_at_home())
+    robot.execute(np.tile(robot.home, (3, 1)))
+    ManutecR3(dt=0.012).execute(np.asfortranarray(np.tile(robot.home, (3, 1))))
+    for kernel in (simulate, equilibrium, servo_into, speed_loop):
+        assert len(kernel.signatures) == 1, kernel

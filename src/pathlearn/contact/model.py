@@ -200,8 +200,9 @@ class CompliantSensor:
         Mass beyond the measuring element, 1 kg. Its weight and inertia load the sensor; on the
         simulated robot it counts as part of the payload.
     gripper_com : (3,) m
-        Its centre of mass in the flange frame (DH frame 6), (0, 0, 0.125): halfway to the
-        default TCP.
+        Its centre of mass in the flange frame (DH frame 6 of ``robot.kinematics``, the frame of
+        the tool offset and of the simulated robot's ``payload_com``), (0, 0, 0.125): halfway to
+        the default TCP.
     force_noise, torque_noise : float N, N m
         Standard deviation of white measurement noise on each force and torque component, 0.
 

@@ -43,8 +43,8 @@ from scipy.linalg import expm
 from .._validation import as_vector, readonly
 from ..errors import LimitError
 from ..interfaces import JointLimits, Run
-from ..kinematics import DEFAULT_TOOL_OFFSET, MANUTEC_R3_HOME, manutec_r3_kinematics
-from ._kernel import Chain, Contact, Drives, Servo, equilibrium, joint_frames, no_contact, simulate
+from ..kinematics import DEFAULT_TOOL_OFFSET, MANUTEC_R3_HOME, Kinematics
+from ._kernel import Chain, Contact, Drives, Servo, equilibrium, no_contact, simulate
 from .parameters import ManutecR3Parameters
 
 __all__ = ["ManutecR3"]
@@ -145,7 +145,7 @@ class ManutecR3:
 
             if not isinstance(contact, ContourContact):
                 raise TypeError(f"contact: expected a pathlearn.contact.ContourContact, got {type(contact).__name__}")
-            self._contact = contact_model(contact, self._chain, self.kinematics)
+            self._contact = contact_model(contact, p.flange_rotation, self.kinematics)
         self.contact = contact
         self._rng = np.random.default_rng(p.seed)
 
@@ -157,9 +157,15 @@ class ManutecR3:
 
     @cached_property
     def kinematics(self):
-        """:class:`pathlearn.kinematics.Kinematics` of this robot with its tool and joint ranges."""
-        return manutec_r3_kinematics(
-            tool_offset=self.tool_offset, position_min=self.limits.position_min, position_max=self.limits.position_max
+        """:class:`pathlearn.kinematics.Kinematics` of this robot with its tool and joint ranges.
+
+        Its DH table is derived from the simulated chain (``parameters.kinematics_table``).
+        """
+        return Kinematics(
+            **self.parameters.kinematics_table,
+            tool_offset=self.tool_offset,
+            position_min=self.limits.position_min,
+            position_max=self.limits.position_max,
         )
 
     @property
@@ -199,7 +205,8 @@ class ManutecR3:
             limits, naming the sample and joint; or a start pose whose load the motors cannot
             hold.
         """
-        u = self.limits.check(commands, self.dt, name="commands")
+        # C order whatever the caller's layout: one compiled signature of each kernel
+        u = np.ascontiguousarray(self.limits.check(commands, self.dt, name="commands"))
         q0, theta0, hold = equilibrium(self._chain, self._drives, self._servo, self._contact, u[0])
         over = np.abs(hold) > self._drives.current_limit
         if over.any():
@@ -221,11 +228,12 @@ class ManutecR3:
 def numeric_model(p: ManutecR3Parameters) -> tuple[Chain, Drives, Servo]:
     """The kernels' arrays for parameters ``p``: links with payload and armature, drives, servo."""
     ne = p.n_elastic
-    # the payload is rigidly attached to body 6: merge the two into one body
+    # the payload is rigidly attached to body 6: merge the two into one body, in the chain's frame
     masses = np.array(p.link_masses)
     coms = np.array(p.link_coms)
     inertias = np.array(p.link_inertias)
-    parts = ((masses[-1], coms[-1], inertias[-1]), (p.payload_mass, np.asarray(p.payload_com), np.asarray(p.payload_inertia)))
+    R = p.flange_rotation
+    parts = ((masses[-1], coms[-1], inertias[-1]), (p.payload_mass, R @ p.payload_com, R @ p.payload_inertia @ R.T))
     total = sum(m for m, _, _ in parts)
     com = sum(m * c for m, c, _ in parts) / total
     inertias[-1] = sum(I + m * (np.dot(c - com, c - com) * np.eye(3) - np.outer(c - com, c - com)) for m, c, I in parts)
@@ -266,14 +274,12 @@ def numeric_model(p: ManutecR3Parameters) -> tuple[Chain, Drives, Servo]:
     return chain, drives, servo
 
 
-def contact_model(contact, chain: Chain, kinematics) -> Contact:
+def contact_model(contact, flange: np.ndarray, kinematics) -> Contact:
     """The kernel's arrays for ``contact`` (a ContourContact) on the chain with ``kinematics``' tool.
 
-    The TCP and the gripper's centre of mass are given in the DH flange frame; the chain's frame
-    of the last joint differs from it by one constant rotation (the same origin), taken at q = 0.
+    The TCP and the gripper's centre of mass are given in the DH flange frame; ``flange`` (3, 3)
+    turns them into the chain's frame of the last joint (same origin).
     """
-    q = np.zeros(chain.masses.shape[0])
-    flange = joint_frames(chain, q)[0][-1].T @ kinematics.frames(q)[6, :3, :3]
     contour = contact.contour
     cos_coef, sin_coef = contour.fourier_coefficients()
     return Contact(

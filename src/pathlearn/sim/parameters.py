@@ -8,7 +8,11 @@ values are ours, chosen so that the simulated robot behaves like the paper's (La
 
 Frames
 ------
-The Modelica chain is y-up. It is expressed here in pathlearn's world frame (base at the
+The chain below (``joint_offsets``, ``joint_axes``) is the one description of the geometry: the
+DH table that ``robot.kinematics`` reports is derived from it
+(:func:`pathlearn.kinematics.manutec_r3.dh_from_chain`; the defaults give exactly
+:data:`pathlearn.kinematics.MANUTEC_R3_DH`), and a chain that table's layout cannot express is
+refused. The Modelica chain is y-up. It is expressed here in pathlearn's world frame (base at the
 origin, z up, x forward, ROS REP 103) by the proper rotation
 ``(x, y, z) = (z_m, x_m, y_m)``: Modelica's y axis becomes z, its x axis becomes y. Joint
 angles keep their meaning (the rotation preserves the sense of every joint axis), so ``q`` equals
@@ -28,7 +32,7 @@ joint  offset [m] (ours)       axis  body after the joint: mass [kg], COM [m], i
 4      (-0.155, 0, 0.414)      z     28.7; (0, 0, 0); Ixx 1.67, Iyy 1.67, Izz 0.081
 5      (0, 0, 0.186)           y     5.2; (0, 0, 0); Ixx 1.53, Iyy 1.25, Izz 0.81
 6      (0, 0, 0.125)           z     0.5; (0.05, 0.05, 0.05); all 0.001
-load   in the flange frame     -     15; (0.1, 0.1, 0.25), Modelica's (0.1, 0.25, 0.1)
+load   in the flange frame     -     15; (-0.1, -0.1, 0.25), Modelica's (0.1, 0.25, 0.1)
 =====  ======================  ====  =========================================================
 
 Drive trains (axis 1..6), all published
@@ -95,9 +99,10 @@ Controller and interface (ours)
 ``position_min``, ``position_max``
     Not published; plausible ranges for this arm: +-170, +-135, +-150, +-270, +-120, +-270 deg.
 ``payload_mass``
-    15 kg, Modelica's load, at Modelica's load position ``payload_com`` in the chain's frame of
-    joint 6 (parallel to the world at ``q = 0``; the DH flange frame of
-    :mod:`pathlearn.kinematics` is a constant rotation of it).
+    15 kg, Modelica's load, at Modelica's load position: ``payload_com`` is given in the DH flange
+    frame (the one ``robot.kinematics`` reports, the tool offset's and the contact sensor's
+    ``gripper_com``'s), (-0.1, -0.1, 0.25) m; in the chain's frame of joint 6 (parallel to the
+    world at ``q = 0``, turned by 180 deg about the flange axis) it is Modelica's (0.1, 0.1, 0.25).
 ``seed``
     0; seeds the measurement noise.
 """
@@ -111,6 +116,7 @@ import numpy as np
 
 from .._validation import as_count, as_positive, as_vector, readonly
 from ..errors import ShapeError
+from ..kinematics.manutec_r3 import dh_from_chain
 
 _N = 6  #: joints
 _N_ELASTIC = 3  #: axes 1-3 have an elastic gear
@@ -144,8 +150,9 @@ class ManutecR3Parameters:
     link_coms : (6, 3) m, its centre of mass in the frame of joint i
     link_inertias : (6, 3, 3) kg m², its inertia about the centre of mass, frame of joint i
     payload_mass : float kg
-    payload_com : (3,) m, in the flange frame (frame of joint 6, parallel to the world at q = 0)
-    payload_inertia : (3, 3) kg m², about the payload's centre of mass
+    payload_com : (3,) m, in the flange frame (DH frame 6 of :attr:`kinematics_table`, the frame of
+        ``robot.kinematics`` and of the tool offset)
+    payload_inertia : (3, 3) kg m², about the payload's centre of mass, flange axes
     gravity : float m/s², acting along -z
     gear_ratio : (6,), motor angle / joint angle (signed)
     motor_inertia : (6,) kg m²
@@ -200,7 +207,7 @@ class ManutecR3Parameters:
         "inertia",
     )
     payload_mass: float = _param(15.0, (), "nonnegative")
-    payload_com: np.ndarray = _param((0.1, 0.1, 0.25), (3,))
+    payload_com: np.ndarray = _param((-0.1, -0.1, 0.25), (3,))
     payload_inertia: np.ndarray = _param(_inertia(0.001, 0.001, 0.001), (3, 3), "inertia")
     gravity: float = _param(9.81, (), "nonnegative")
     gear_ratio: np.ndarray = _param(_RATIO, (_N,), "nonzero")
@@ -234,6 +241,7 @@ class ManutecR3Parameters:
     def __post_init__(self):
         for f in dataclasses.fields(self):
             object.__setattr__(self, f.name, _checked(f.name, getattr(self, f.name), **f.metadata))
+        dh_from_chain(self.joint_offsets, self.joint_axes)  # refuses a chain the kinematics cannot express
         _servo_periods("dt", self.dt, self.servo_period, minimum=1)
         for j, value in enumerate(self.dead_time):
             _servo_periods(f"dead_time[{j}]", value, self.servo_period, minimum=0)
@@ -241,6 +249,16 @@ class ManutecR3Parameters:
     def replace(self, **changes) -> ManutecR3Parameters:
         """A copy with the given fields changed (and checked), e.g. ``p.replace(kp=10.0)``."""
         return dataclasses.replace(self, **changes)
+
+    @property
+    def kinematics_table(self) -> dict:
+        """Classical DH table (d, a, alpha, theta_offset) of the chain; see :func:`~pathlearn.kinematics.manutec_r3.dh_from_chain`."""
+        return dh_from_chain(self.joint_offsets, self.joint_axes)[0]
+
+    @property
+    def flange_rotation(self) -> np.ndarray:
+        """(3, 3), the DH flange frame's axes (columns) in the chain's frame of joint 6."""
+        return readonly(dh_from_chain(self.joint_offsets, self.joint_axes)[1])
 
     @property
     def substeps(self) -> int:
