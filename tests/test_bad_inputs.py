@@ -294,18 +294,7 @@ def _arrays(value):
             yield from _arrays(v)
 
 
-# being fixed on other branches of this change; removed when they land
-_PENDING = {
-    "execute period",
-}
-
-
-def _param(i, m, e, x):
-    marks = [pytest.mark.skip(reason="pending")] if i in _PENDING else []
-    return pytest.param(m, e, x, id=i, marks=marks)
-
-
-@pytest.mark.parametrize(("make", "error", "match"), [_param(*c) for c in CASES])
+@pytest.mark.parametrize(("make", "error", "match"), [pytest.param(m, e, x, id=i) for i, m, e, x in CASES])
 def test_bad_input_is_refused_clearly_and_left_alone(make, error, match):
     fn, args, kwargs = make()
     inputs = list(_arrays(args)) + list(_arrays(kwargs))

@@ -53,7 +53,6 @@ def test_streaming_equals_offline_at_this_period(pipeline):
     np.testing.assert_array_equal(streamed, ff.apply(q_des))
 
 
-@pytest.mark.skip(reason="pending: ManutecR3 names robot.dt (sim branch)")
 def test_a_series_of_another_period_is_refused(pipeline):
     robot, path, q_des, run, model, learned, ff = pipeline
     other = pl.paths.to_joints(pl.paths.resample(path, 0.008), robot.kinematics, q0=robot.home)

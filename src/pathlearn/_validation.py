@@ -33,7 +33,7 @@ def _numeric(name: str, value, expected: str) -> np.ndarray:
     kinds = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes", "O": "Python objects", "M": "dates", "m": "time deltas", "V": "records"}
     if probe.dtype.kind in kinds:
         raise ShapeError(f"{name}: expected {expected} of real numbers, got {kinds[probe.dtype.kind]}")
-    return np.array(probe, dtype=np.float64, copy=True)
+    return np.array(probe, dtype=np.float64, copy=True, order="C")  # C order: one signature per compiled kernel
 
 
 #: A rotation matrix is accepted when every element of ``R^T R - I`` is at most this in

@@ -206,7 +206,7 @@ class ManutecR3:
             hold.
         """
         # C order whatever the caller's layout: one compiled signature of each kernel
-        u = np.ascontiguousarray(self.limits.check(commands, self.dt, name="commands"))
+        u = self.limits.check(commands, self.dt, name="commands", owner="robot.dt")  # C order (the validator makes it)
         q0, theta0, hold = equilibrium(self._chain, self._drives, self._servo, self._contact, u[0])
         over = np.abs(hold) > self._drives.current_limit
         if over.any():
