@@ -217,7 +217,7 @@ class CompliantSensor:
     translational_stiffness: float = TRANSLATIONAL_STIFFNESS
     rotational_stiffness: float = ROTATIONAL_STIFFNESS
     gripper_mass: float = 1.0
-    gripper_com: np.ndarray = (0.0, 0.0, 0.125)
+    gripper_com: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 0.125]))
     force_noise: float = 0.0
     torque_noise: float = 0.0
 

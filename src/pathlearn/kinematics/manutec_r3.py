@@ -32,7 +32,7 @@ _TOL = 1e-12  #: m and rad: what counts as zero, parallel or intersecting
 
 def manutec_r3_kinematics(tool_offset=DEFAULT_TOOL_OFFSET, position_min=None, position_max=None) -> Kinematics:
     """Kinematics of the Manutec r3 with a tool ``tool_offset`` (3,) m in the flange frame."""
-    return Kinematics(**MANUTEC_R3_DH, tool_offset=tool_offset, position_min=position_min, position_max=position_max)
+    return Kinematics(**{k: np.asarray(v) for k, v in MANUTEC_R3_DH.items()}, tool_offset=tool_offset, position_min=position_min, position_max=position_max)
 
 
 def dh_from_chain(joint_offsets, joint_axes) -> tuple[dict, np.ndarray]:

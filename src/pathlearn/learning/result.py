@@ -8,6 +8,7 @@ import numpy as np
 
 from .._validation import readonly
 from ..interfaces import Run
+from ..metrics import PathErrors
 
 __all__ = ["LearnResult", "Iteration", "Update"]
 
@@ -59,7 +60,7 @@ class Iteration:
     joint_max: np.ndarray
     limited: tuple[str, ...]
     update: Update | None
-    cartesian: object | None
+    cartesian: PathErrors | None
 
     def __post_init__(self):
         object.__setattr__(self, "joint_mean", readonly(self.joint_mean))
@@ -92,6 +93,17 @@ class LearnResult:
     def commands(self) -> np.ndarray:
         """(n_samples, n_joints) rad, read-only: the best commands executed."""
         return self.best_run.command
+
+    @property
+    def cartesian(self) -> tuple[PathErrors, ...]:
+        """The Cartesian errors of every execution (``history[i].cartesian``); ``ValueError`` if
+        the path was learned without kinematics."""
+        errors = []
+        for it in self.history:
+            if it.cartesian is None:
+                raise ValueError("cartesian: this path was learned without kinematics, so it has no Cartesian errors")
+            errors.append(it.cartesian)
+        return tuple(errors)
 
     @property
     def n_iterations(self) -> int:

@@ -86,7 +86,7 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
             without=errors(q1, first, learned1.history[0].cartesian),
             commands=errors(q1, learned1.best_run, learned1.history[learned1.best_iteration].cartesian),
             feedforward=errors(q1, feedforward_run(q1, "Table 1")),
-            static_deflection_m=float(np.linalg.norm(kin.position(first.true[0]) - kin.position(first.measured[0]))),
+            static_deflection_m=float(np.linalg.norm(kin.position(np.asarray(first.true)[0]) - kin.position(first.measured[0]))),
         )
 
         stage("", 6, n_stages, "Table 2: every path without and with the feedforward", progress)

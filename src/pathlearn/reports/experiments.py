@@ -63,7 +63,7 @@ def _circle_down(plane: str):
 
 def _spread(shape: str):
     def build(speed: float) -> paths.Path:
-        pieces = []
+        pieces: list[paths.Path] = []
         for x in SPREAD_X:
             c = np.array([x, 0.0, UPSIDE_HEIGHT])
             if shape == "circle":

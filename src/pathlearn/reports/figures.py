@@ -31,13 +31,13 @@ def write_figures(demo: DemoResult, out: Path) -> list[Path]:
                                ax=plots.axes(), title="Figure 2 analogue: hor. and vert. circles, gripper upside, 500 mm/s")
     plots.save(ax, out / FIGURES["projection"])
 
-    history = demo.table1.learning.learned.history  # each execution's Cartesian errors, from the encoders
-    errors = {label: history[i].cartesian
+    history = demo.table1.learning.learned.cartesian  # each execution's Cartesian errors, from the encoders
+    errors = {label: history[i]
               for i, label in ((0, "before learning"), (1, "after 1st iteration"), (2, "after 2nd iteration")) if i < len(history)}
     ax = plots.plot_error_along_path(errors, dt, ax=plots.axes(), title="Figure 5 analogue: error along Table 1's circle")
     plots.save(ax, out / FIGURES["error_along_path"])
 
-    curves = {"pose error": [it.cartesian.pose_mean * 1e3 for it in history], "path error": [it.cartesian.path_mean * 1e3 for it in history]}
+    curves = {"pose error": [e.pose_mean * 1e3 for e in history], "path error": [e.path_mean * 1e3 for e in history]}
     ax = plots.plot_learning_curve(np.arange(len(history)), curves, ax=plots.axes(), title="Learning Table 1's circle: error of each execution")
     plots.save(ax, out / FIGURES["learning_curve"])
 

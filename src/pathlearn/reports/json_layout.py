@@ -58,8 +58,8 @@ def write_json(document: dict, path) -> Path:
 def _history(learned: LearnResult) -> dict:
     """Per execution: pose and path error [mm] (encoders) and whether it became the best."""
     return {
-        "pose_mm": [it.cartesian.pose_mean * 1e3 for it in learned.history],
-        "path_mm": [it.cartesian.path_mean * 1e3 for it in learned.history],
+        "pose_mm": [e.pose_mean * 1e3 for e in learned.cartesian],
+        "path_mm": [e.path_mean * 1e3 for e in learned.cartesian],
         "accepted": [bool(it.accepted) for it in learned.history],
         "best_iteration": int(learned.best_iteration),
         "stop_reason": learned.stop_reason,
@@ -81,7 +81,7 @@ def _contact_setup(t3: Table3Result) -> dict:
         "training": {
             "paths": [f"{t.name}, at {t.speed_mm_s} mm/s" for t in t3.training],
             "iterations": t3.iterations,
-            "pose_mm": [[it.cartesian.pose_mean * 1e3 for it in t.learned.history] for t in t3.training],
+            "pose_mm": [[e.pose_mean * 1e3 for e in t.learned.cartesian] for t in t3.training],
             "best_iteration": [int(t.learned.best_iteration) for t in t3.training],
         },
         "feedforward": {

@@ -1,5 +1,7 @@
 """The paper's published results (Lange & Hirzinger 1994, Tables 1-3), in the demo's JSON layout."""
 
+from typing import Any
+
 #: Table 1, horizontal circle at 375 mm/s, gripper downside: mean errors, mrad and mm.
 TABLE1 = {
     "without": {
@@ -44,4 +46,4 @@ TABLE3 = [
     {"test": 7, "speed_mm_s": 125, "controller": "original", "measured_mm": 0.810, "contour_difference_mm": 0.179, "sensed_total_mm": 0.959},
 ]
 
-PAPER = {"table1": TABLE1, "table2": TABLE2, "table3": TABLE3}
+PAPER: dict[str, Any] = {"table1": TABLE1, "table2": TABLE2, "table3": TABLE3}

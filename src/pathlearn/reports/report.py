@@ -24,7 +24,7 @@ def _force_terms_table(force_terms: ForceTerms) -> str:
 def _diagnosis_text(d: Diagnosis) -> str:
     """The sentence of :func:`pathlearn.reports.analysis.diagnose`'s findings."""
     friction = ""
-    if d.near_reversals_rad is not None:
+    if d.near_reversals_rad is not None and d.elsewhere_rad is not None:
         friction = (
             f"; on that joint {d.near_reversals_rad * 1e3:.3f} mrad within 80 ms of its {d.reversals} "
             f"direction reversals (where friction changes sign) against {d.elsewhere_rad * 1e3:.3f} mrad elsewhere"
@@ -46,7 +46,7 @@ def _shortfalls(demo: DemoResult) -> list[str]:
         for key in ("pose_mm", "path_mm"):
             if ours[key] > paper[key]:
                 joints = {k: v for k, v in ours.items() if k.endswith("_mrad")}
-                worst = max(joints, key=joints.get)
+                worst = max(joints, key=lambda k: joints[k])
                 notes.append(
                     f"Table 1, {column}: {key} {ours[key]:.3f} > paper {paper[key]:.3f}; largest joint error "
                     f"{worst.replace('_mrad', '')} at {joints[worst]:.3f} mrad."

@@ -206,7 +206,7 @@ class ForceTerms:
 
     def table(self) -> dict:
         """The comparison in the JSON's layout (mm, urad)."""
-        out = {"speeds_mm_s": list(self.speeds_mm_s)}
+        out: dict[str, object] = {"speeds_mm_s": list(self.speeds_mm_s)}
         for key, tests, pose in (("with_force_terms", self.with_terms, self.with_pose_m), ("without_force_terms", self.without_terms, self.without_pose_m)):
             out[f"{key}_mm"] = [t.measured_mm for t in tests]
             out[f"{key}_true_mm"] = [t.true_mm for t in tests]
