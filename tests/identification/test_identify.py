@@ -90,6 +90,17 @@ def test_predict_matches_eq1_by_hand():
     np.testing.assert_allclose(model.predict(u)[:, 0], expected)
 
 
+def test_dead_time_at_the_top_of_its_search_is_flagged():
+    plant = LinearPlant([[0.3, 0.4, 0.3]], n_t=5, noise_std=NOISE, resolution=RESOLUTION, seed=1)
+    run = plant.execute(pl.training_motion(plant, seed=1))
+    with pytest.warns(UserWarning, match=r"joints \[0\] chose n_t = 3, the top of the search: their dead times may be longer"):
+        model = pl.identify(run.command, run.measured, max_n_t=3)
+    assert model.selection[0].n_t_at_bound and "top of the n_t range" in model.selection[0].describe()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # searched far enough: the true dead time, no warning
+        assert pl.identify(run.command, run.measured, max_n_t=8).n_t == (5,)
+
+
 def test_truncated_impulse_response_is_flagged():
     plant = LinearPlant.second_order([20.0], [1.0], n_t=2, noise_std=NOISE, resolution=RESOLUTION, seed=1)
     run = plant.execute(pl.training_motion(plant, seed=1))

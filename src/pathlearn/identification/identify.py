@@ -167,18 +167,11 @@ def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_
         )
     fits = [_fit_joint(ud[:, j], yd[:, j], n_t_cands, n_g_cands, j) for j in range(u.shape[1])]
     n_ts, gs, g0s, sigmas, selections = zip(*fits)
-    truncated = [j for j, sel in enumerate(selections) if sel.at_bound]
-    if truncated:
-        warnings.warn(
-            f"identify: joints {truncated} chose n_g = {max(n_g_cands)}, the top of the search: their impulse responses may "
-            f"be truncated; identify at a longer period or with a larger max_n_g",
-            stacklevel=2,
-        )
-    late = [j for j, sel in enumerate(selections) if sel.n_t_at_bound]
-    if late:
-        warnings.warn(
-            f"identify: joints {late} chose n_t = {max(n_t_cands)}, the top of the search: their dead times may be longer; "
-            f"search a larger max_n_t",
-            stacklevel=2,
-        )
+    for what, top, at_top, advice in (
+        ("n_g", max(n_g_cands), [sel.at_bound for sel in selections], "their impulse responses may be truncated; identify at a longer period or with a larger max_n_g"),
+        ("n_t", max(n_t_cands), [sel.n_t_at_bound for sel in selections], "their dead times may be longer; search a larger max_n_t"),
+    ):
+        joints = [j for j, hit in enumerate(at_top) if hit]
+        if joints:
+            warnings.warn(f"identify: joints {joints} chose {what} = {top}, the top of the search: {advice}", stacklevel=2)
     return JointModels(dt=stride * dt, command_dt=dt, n_t=n_ts, g=gs, g0=np.array(g0s), noise_std=np.array(sigmas), selection=selections)
