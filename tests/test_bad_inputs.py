@@ -267,6 +267,8 @@ CASES = [
     # ------------------------------------------------------------ contact
     ("forces swapped", lambda: call(pl.contact.predicted_joint_forces, home_cmds(), contact(), kin(), dt=0.008), TypeError, "kinematics: expected a pathlearn.kinematics.Kinematics, got ContourContact"),
     ("forces no dt", lambda: call(pl.contact.predicted_joint_forces, home_cmds(), kin(), contact()), ValueError, r"dt: expected the period \(s\) of q_des"),
+    ("acceleration period", lambda: call(pl.contact.gripper_acceleration, kin(), contact(), pl.TimeSeries(home_cmds(), 0.004), 0.008), PE, "q: sampled every 0.004 s, but dt is 0.008 s"),
+    ("acceleration swapped", lambda: call(pl.contact.gripper_acceleration, contact(), kin(), home_cmds(), 0.008), TypeError, "kinematics: expected a pathlearn.kinematics.Kinematics, got ContourContact"),
     ("tracking contour", lambda: call(pl.contact.tracking_path, contact().contour, 0.1), TypeError, "contact: expected a pathlearn.contact.ContourContact, got Contour"),
     ("contour radius", lambda: call(pl.contact.Contour, (0.8, 0.0, 0.8), -0.1), ValueError, "radius: expected a finite number > 0"),
     ("sensor stiffness", lambda: call(pl.contact.CompliantSensor, translational_stiffness=-1.0), ValueError, "translational_stiffness: expected a finite number > 0"),

@@ -65,6 +65,13 @@ def tracking_path(
     )
 
 
+def _check_objects(kinematics, contact) -> None:
+    if not isinstance(kinematics, Kinematics):
+        raise TypeError(f"kinematics: expected a pathlearn.kinematics.Kinematics, got {type(kinematics).__name__}")
+    if not isinstance(contact, ContourContact):
+        raise TypeError(f"contact: expected a pathlearn.contact.ContourContact, got {type(contact).__name__}")
+
+
 def _flange(kinematics, q):
     """Flange origins (n, 3) m and rotations (n, 3, 3) (DH frame 6)."""
     T = kinematics.frames(q)[:, 6]
@@ -93,8 +100,10 @@ def gripper_acceleration(kinematics, contact: ContourContact, q, dt: float, *, w
     fit's acceleration at sample 0. The encoders' quantization makes plain second differences
     useless (0.03 mm in (8 ms)² is 0.5 m/s²).
     """
-    q = _joints("q", q)
+    _check_objects(kinematics, contact)
     dt = check_dt("dt", dt)
+    check_period("q", q, dt, owner="dt")
+    q = _joints("q", q)
     origin, R = _flange(kinematics, q)
     p = origin + R @ contact.sensor.gripper_com
     n = p.shape[0]
@@ -143,13 +152,6 @@ def _joint_space(kinematics, q, wrench) -> np.ndarray:
     torque_tcp = wrench[:, 3:] - np.cross(lever, wrench[:, :3])
     J = kinematics.jacobian(q)
     return np.einsum("nij,ni->nj", J, np.hstack([wrench[:, :3], torque_tcp]))
-
-
-def _check_objects(kinematics, contact) -> None:
-    if not isinstance(kinematics, Kinematics):
-        raise TypeError(f"kinematics: expected a pathlearn.kinematics.Kinematics, got {type(kinematics).__name__}")
-    if not isinstance(contact, ContourContact):
-        raise TypeError(f"contact: expected a pathlearn.contact.ContourContact, got {type(contact).__name__}")
 
 
 def predicted_joint_forces(q_des, kinematics, contact: ContourContact, *, dt: float | None = None) -> TimeSeries:
