@@ -765,12 +765,15 @@ def drive_torques_into(drives, v, spring, motor_torque, bias, rhs):
 
 
 @njit(cache=True, error_model="numpy")
-def rigid_friction_into(drives, L, v_free, W, impulse, h):
+def rigid_friction_into(rv0, peak, L, v_free, W, impulse, h):
     """Add the joint-side Coulomb friction of the rigid axes to the link speeds ``v_free`` (n,) rad/s.
 
     Projected Gauss-Seidel on ``M^-1`` (its Cholesky factor ``L``): the impulses of all rigid
     axes stop or brake them together. ``W`` (n_rigid, n) and ``impulse`` (n_rigid,) N m s are
-    overwritten with the columns of ``M^-1`` of the rigid axes and their impulses.
+    overwritten with the columns of ``M^-1`` of the rigid axes and their impulses. ``rv0`` and
+    ``peak`` (n,) are ``Drives.rv0`` and ``Drives.peak``: passed as arrays, not the whole
+    ``Drives``, because numba increfs and decrefs every array of a NamedTuple argument on entry
+    and exit of a kernel it does not inline (here about 30 atomic operations per servo period).
     """
     n = v_free.shape[0]
     nr = impulse.shape[0]
@@ -789,7 +792,7 @@ def rigid_friction_into(drives, L, v_free, W, impulse, h):
             for c in range(nr):
                 v += W[c, j] * impulse[c]
             v -= W[r, j] * impulse[r]
-            new = _friction_impulse(v, W[r, j], h, drives.rv0[j], drives.peak[j])
+            new = _friction_impulse(v, W[r, j], h, rv0[j], peak[j])
             change = max(change, abs(new - impulse[r]))
             impulse[r] = new
         if change <= 1e-12 * h:
@@ -995,7 +998,7 @@ def simulate(chain, drives, servo, contact, commands, noise, q0, theta0, hold):
             cholesky_solve_into(L, acceleration, acceleration)
             for j in range(n):
                 v_new[j] = v[j] + h * acceleration[j]
-            rigid_friction_into(drives, L, v_new, W, impulse, h)
+            rigid_friction_into(drives.rv0, drives.peak, L, v_new, W, impulse, h)
             motors_step(drives, theta, omega, motor_torque, spring, h)
             for j in range(n):
                 v[j] = v_new[j]
