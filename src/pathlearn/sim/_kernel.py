@@ -24,9 +24,10 @@ Drive trains, servo cascade, command interface
 One call of :func:`simulate` runs a whole trajectory: per command cycle it samples the encoders
 and the true link angles (:func:`sample_into`) and the wrist sensor (:func:`sensor_wrench_into`),
 then runs ``servo.substeps`` servo periods of ``servo.h`` seconds, each made of named kernels:
-the command interface (:func:`reference_into`), the per-axis cascade on the motor side
-(:func:`servo_into`: P position loop, PI speed loop with anti-windup and the current limit
-(:func:`speed_loop`), the current loop discretised exactly (:func:`current_loop`)), the gears
+the command interface (:func:`reference_into`, from where :func:`reference_rows_into` places the
+cycle in the commands), the per-axis cascade on the motor side (:func:`servo_into`: P position
+loop, PI speed loop with anti-windup and the current limit (:func:`speed_loop`), the current loop
+discretised exactly (:func:`current_loop`)), the gears
 (:func:`gear_torques_into`, :func:`drive_torques_into`), the link dynamics, the rigid axes'
 joint friction (:func:`rigid_friction_into`) and the motors (:func:`motors_step`).
 
@@ -638,20 +639,38 @@ def _friction_impulse(v_free, inv_inertia, h, rv0, peak):
 
 # ---------------------------------------------------------------------------- command interface
 @njit(cache=True, error_model="numpy")
-def reference_into(commands, step, servo, reference):
-    """Servo reference (n,) rad of servo period ``step`` (at ``step * h``), link side.
+def reference_rows_into(step, servo, row, phase):
+    """Where the reference of servo period ``step`` (the first of a command cycle) falls in the commands.
 
-    The commands (row ``k`` sent at ``k * substeps * h``) linearly interpolated at
-    ``(step - delay) * h``; ``commands[0]`` before the first row.
+    Per axis, ``step - delay`` servo periods split into whole command cycles ``row`` (n,) and the
+    servo periods ``phase`` (n,) (``0 <= phase < substeps``) since the start of that cycle; the
+    integer divisions of :func:`reference_into` done once per command cycle.
     """
     S = servo.substeps
-    for j in range(reference.shape[0]):
+    for j in range(row.shape[0]):
         late = step - servo.delay[j]
-        if late <= 0:
+        row[j] = late // S
+        phase[j] = late - row[j] * S
+
+
+@njit(cache=True, error_model="numpy")
+def reference_into(commands, row, phase, s, S, reference):
+    """Servo reference (n,) rad, link side, ``s`` servo periods after the command cycle of ``row``, ``phase``.
+
+    The commands (row ``k`` sent at ``k * S * h``, ``S`` servo periods per command cycle) linearly
+    interpolated at ``(step - delay) * h``, ``row`` and ``phase`` as :func:`reference_rows_into`
+    gives them for the cycle's first period, ``step - s``; ``commands[0]`` before the first row.
+    """
+    for j in range(reference.shape[0]):
+        a = row[j]
+        r = phase[j] + s
+        if r >= S:
+            a += 1
+            r -= S
+        if a < 0 or (a == 0 and r == 0):
             reference[j] = commands[0, j]
         else:
-            a = late // S
-            frac = (late - a * S) / S
+            frac = r / S
             reference[j] = commands[a, j] + frac * (commands[a + 1, j] - commands[a, j])
 
 
@@ -955,6 +974,8 @@ def simulate(chain, drives, servo, contact, commands, noise, q0, theta0, hold):
     current[:, 0] = hold
     # one array per quantity of a servo period
     reference = np.empty(n)  # rad, link side
+    row = np.empty(n, dtype=np.int64)  # where the reference falls in the commands (reference_rows_into)
+    phase = np.empty(n, dtype=np.int64)
     motor_angle = np.empty(n)  # rad, rad/s: what the servo feeds back
     motor_speed = np.empty(n)
     motor_torque = np.empty(n)  # N m, mean over the period
@@ -979,10 +1000,11 @@ def simulate(chain, drives, servo, contact, commands, noise, q0, theta0, hold):
             sensor_wrench_into(chain, contact, q, v, k == 0, servo.substeps * h, kin, tau_contact, contact_work, sensor_work, wrench[k])
         if k == N - 1:
             break
-        for step in range(k * servo.substeps, (k + 1) * servo.substeps):
+        reference_rows_into(k * servo.substeps, servo, row, phase)
+        for s in range(servo.substeps):
             # the servo acts on the state at the period's start; then links and motors follow by
             # semi-implicit (symplectic) Euler, friction as implicit velocity projections
-            reference_into(commands, step, servo, reference)
+            reference_into(commands, row, phase, s, servo.substeps, reference)
             motor_feedback_into(drives, q, v, theta, omega, motor_angle, motor_speed)
             servo_into(servo, drives, reference, motor_angle, motor_speed, integral, current, motor_torque)
             gear_torques_into(drives, q, v, theta, omega, spring)
