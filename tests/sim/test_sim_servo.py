@@ -79,8 +79,8 @@ def test_equilibrium_balances_gravity_with_springs_and_holding_currents(q, paylo
     np.testing.assert_allclose(i[:ne] * spring, g[:ne], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(i * drives.torque_constant * hold, g, rtol=1e-12, atol=1e-12)
     # the motor encoders read the command, quantized
-    np.testing.assert_allclose(theta0, np.round(i[:ne] * q[:ne] / servo.count[:ne]) * servo.count[:ne], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(q0[ne:], np.round(i[ne:] * q[ne:] / servo.count[ne:]) * servo.count[ne:] / i[ne:], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(theta0, np.round(i[:ne] * q[:ne] / servo.encoder_step[:ne]) * servo.encoder_step[:ne], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(q0[ne:], np.round(i[ne:] * q[ne:] / servo.encoder_step[ne:]) * servo.encoder_step[ne:] / i[ne:], rtol=0, atol=1e-15)
 
 
 @pytest.mark.parametrize(
@@ -103,7 +103,7 @@ def _servo_step_python(servo, drives, reference, angle, speed, integral, current
     """One servo period of the cascade, written out in plain Python (floats, no numba)."""
     torque, new_integral, new_current = [], [], []
     for j in range(reference.size):
-        c = servo.count[j]
+        c = servo.encoder_step[j]
         quantize = lambda x: c * np.floor(x / c + 0.5)  # noqa: E731
         error = servo.kp[j] * (quantize(drives.ratio[j] * reference[j]) - quantize(angle[j])) - speed[j]
         i_ref = servo.ks[j] * (error + integral[j] / servo.integral_time[j])

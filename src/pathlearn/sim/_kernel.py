@@ -580,7 +580,7 @@ class Servo(NamedTuple):
     integral_time : (n,) s, integral time of the PI speed loop
     delay : (n,) int, servo periods by which the reference lags the commands: the dead time
         plus one command cycle (the fine interpolation runs one cycle behind)
-    count : (n,) rad, motor angle of one encoder count
+    encoder_step : (n,) rad, motor angle of one encoder count
     substeps : int, servo periods per command cycle
     h : float s, servo period
     """
@@ -589,7 +589,7 @@ class Servo(NamedTuple):
     ks: np.ndarray
     integral_time: np.ndarray
     delay: np.ndarray
-    count: np.ndarray
+    encoder_step: np.ndarray
     substeps: int
     h: float
 
@@ -749,7 +749,7 @@ def servo_into(servo, drives, reference, angle, speed, integral, current, motor_
     motor_torque : (n,) N m, overwritten with the mean motor torque over the period
     """
     for j in range(reference.shape[0]):
-        count = servo.count[j]
+        count = servo.encoder_step[j]
         error = servo.kp[j] * (_quantize(drives.ratio[j] * reference[j], count) - _quantize(angle[j], count)) - speed[j]
         i_ref, integral[j] = speed_loop(error, integral[j], servo.ks[j], servo.integral_time[j], drives.current_limit[j], servo.h)
         motor_torque[j] = drives.torque_constant[j] * current_loop(drives.current_step[j], current[j], i_ref)
@@ -848,8 +848,8 @@ def sample_into(drives, servo, q, theta, noise, measured, true):
     for j in range(measured.shape[0]):
         i = drives.ratio[j]
         motor_angle = theta[j] if j < ne else i * q[j]
-        counts = np.floor((motor_angle + i * noise[j]) / servo.count[j] + 0.5)
-        measured[j] = counts * servo.count[j] / i
+        counts = np.floor((motor_angle + i * noise[j]) / servo.encoder_step[j] + 0.5)
+        measured[j] = counts * servo.encoder_step[j] / i
         true[j] = q[j]
 
 
@@ -914,7 +914,7 @@ def equilibrium(chain, drives, servo, contact, u0):
     ne = drives.stiffness.shape[0]
     motor = np.empty(n)
     for j in range(n):
-        motor[j] = _quantize(drives.ratio[j] * u0[j], servo.count[j])
+        motor[j] = _quantize(drives.ratio[j] * u0[j], servo.encoder_step[j])
     q = motor / drives.ratio
     kin = new_workspace(n)
     g = np.empty(n)

@@ -267,7 +267,7 @@ def numeric_model(p: ManutecR3Parameters) -> tuple[Chain, Drives, Servo]:
         ks=np.array(p.ks),
         integral_time=np.array(p.integral_time),
         delay=p.dead_time_steps + p.substeps,
-        count=2 * np.pi / np.asarray(p.encoder_counts, dtype=np.float64),
+        encoder_step=2 * np.pi / np.asarray(p.encoder_counts, dtype=np.float64),
         substeps=p.substeps,
         h=h,
     )
