@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import time
+from functools import partial
 
 import numpy as np
 
@@ -39,7 +40,8 @@ def bench_correction(rng):
 
     correct(rng.standard_normal((100, N_JOINTS)))  # compile
     sizes = np.array([10**3, 10**4, 10**5, 10**6])
-    times = np.array([_best_of(lambda e=rng.standard_normal((n, N_JOINTS)): correct(e), 5 if n < 10**6 else 3) for n in sizes])
+    errors = {n: rng.standard_normal((n, N_JOINTS)) for n in sizes}
+    times = np.array([_best_of(partial(correct, errors[n]), 5 if n < 10**6 else 3) for n in sizes])
     print(f"correction (inverse Kalman filter, n_g = {N_G}, {N_JOINTS} joints):")
     for n, t in zip(sizes, times):
         print(f"  N = {n:>8d}: {t * 1e3:9.2f} ms  ({t / n / N_JOINTS * 1e9:6.1f} ns per sample and joint)")
@@ -99,7 +101,9 @@ def bench_feedforward(rng):
     ff.apply(big[:100])
     t_apply = _best_of(lambda: ff.apply(big), 3)
     t_chunk = _best_of(lambda: ff.stream().process(big), 3)
-    print(f"  batch: apply {big.shape[0] / t_apply / 1e6:.1f} M samples/s, stream.process {big.shape[0] / t_chunk / 1e6:.1f} M samples/s ({N_JOINTS} joints each)")
+    print(
+        f"  batch: apply {big.shape[0] / t_apply / 1e6:.1f} M samples/s, stream.process {big.shape[0] / t_chunk / 1e6:.1f} M samples/s ({N_JOINTS} joints each)"
+    )
 
 
 def main():

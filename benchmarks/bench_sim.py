@@ -51,7 +51,9 @@ def main(duration: float = 10.0, repeats: int = 5) -> None:
     steps = (len(q_des) - 1) * robot.parameters.substeps
     for label, r in (("without contact", robot), ("with contact", touching)):
         best = _timings(lambda r=r: r.execute(q_des), repeats).min()
-        print(f"{span:.2f} s contour tracking at 100 mm/s {label}: best {best * 1e3:.1f} ms, real-time factor {span / best:.0f}x ({best / steps * 1e6:.2f} us per servo step)")
+        print(
+            f"{span:.2f} s contour tracking at 100 mm/s {label}: best {best * 1e3:.1f} ms, real-time factor {span / best:.0f}x ({best / steps * 1e6:.2f} us per servo step)"
+        )
 
 
 if __name__ == "__main__":

@@ -9,7 +9,6 @@ import pytest
 import pathlearn as pl
 
 
-
 @pytest.fixture(scope="module", params=[(0.004, 0.016), (0.012, 0.012), (0.012, 0.024)], ids=["4ms-learn16", "12ms-learn12", "12ms-learn24"])
 def pipeline(request):
     dt, period = request.param

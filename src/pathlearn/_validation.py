@@ -94,8 +94,7 @@ def _check_rotations(name: str, R: np.ndarray, offset: int, *, single: bool) -> 
         else:
             got = f"det R = {det[k]:.6g} (a reflection)"
         raise ValueError(
-            f"{where.format(k=k + offset)}: expected a rotation matrix (orthonormal to {ROTATION_TOLERANCE:g}, det +1), "
-            f"got {got}: {np.round(R[k], 4).tolist()}"
+            f"{where.format(k=k + offset)}: expected a rotation matrix (orthonormal to {ROTATION_TOLERANCE:g}, det +1), got {got}: {np.round(R[k], 4).tolist()}"
         )
 
 
@@ -214,8 +213,7 @@ def check_period(name: str, value, dt: float, *, owner: str) -> None:
     carried = getattr(value, "dt", None) if isinstance(value, np.ndarray) else None
     if carried is not None and abs(carried - dt) > 1e-9 * dt:
         raise PeriodError(
-            f"{name}: sampled every {carried:g} s, but {owner} is {dt:g} s; resample it explicitly "
-            f"(pathlearn.paths.resample) or pass a series at {dt:g} s"
+            f"{name}: sampled every {carried:g} s, but {owner} is {dt:g} s; resample it explicitly (pathlearn.paths.resample) or pass a series at {dt:g} s"
         )
 
 

@@ -110,18 +110,22 @@ example:
 
 def build_parser() -> argparse.ArgumentParser:
     raw = argparse.RawDescriptionHelpFormatter
-    parser = argparse.ArgumentParser(prog="pathlearn", description=__doc__.splitlines()[0], formatter_class=raw,
-                                     epilog="example:\n  pathlearn demo --quick")
+    parser = argparse.ArgumentParser(prog="pathlearn", description=__doc__.splitlines()[0], formatter_class=raw, epilog="example:\n  pathlearn demo --quick")
     sub = parser.add_subparsers(dest="command", required=True)
-    circle = sub.add_parser("circle", help="simulate one circle on the simulated Manutec r3 and print its errors", formatter_class=raw,
-                            epilog="example:\n  pathlearn circle --speed 0.5 --radius 0.1 --plane vertical")
+    circle = sub.add_parser(
+        "circle",
+        help="simulate one circle on the simulated Manutec r3 and print its errors",
+        formatter_class=raw,
+        epilog="example:\n  pathlearn circle --speed 0.5 --radius 0.1 --plane vertical",
+    )
     circle.add_argument("--speed", type=float, default=0.375, help="path speed, m/s (default 0.375)")
     circle.add_argument("--radius", type=float, default=0.15, help="circle radius, m (default 0.15)")
     circle.add_argument("--plane", default="horizontal", choices=["horizontal", "vertical", "xz"])
     circle.add_argument("--seed", type=int, default=0, help="seed of the simulated measurement noise")
     circle.set_defaults(run=_circle)
-    demo = sub.add_parser("demo", help="run the paper's experiments on the simulated robot and print its tables beside ours",
-                          formatter_class=raw, epilog=DEMO_EPILOG)
+    demo = sub.add_parser(
+        "demo", help="run the paper's experiments on the simulated robot and print its tables beside ours", formatter_class=raw, epilog=DEMO_EPILOG
+    )
     demo.add_argument("--out", default="pathlearn-out", help="folder for the report, figures and JSON (default ./pathlearn-out/)")
     demo.add_argument("--json", default=None, help="where to write the JSON with every number (default OUT/results.json)")
     demo.add_argument("--force", action="store_true", help="overwrite files of the demo's names that no earlier demo wrote")

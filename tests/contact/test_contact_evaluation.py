@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import pathlearn as pl
-from pathlearn.contact import ContourContact, Contour
+from pathlearn.contact import Contour, ContourContact
 
 HOME = pl.sim.ManutecR3().home
 

@@ -127,10 +127,26 @@ def test_inputs_are_left_alone(contact, r3_kinematics):
     [
         (lambda c, k: pl.contact.predicted_joint_forces(np.zeros((5, 5)), k, c, dt=0.008), pl.ShapeError, r"q_des: expected 6 joints"),
         (lambda c, k: pl.contact.predicted_joint_forces(np.zeros((5, 6)), k, c), ValueError, r"dt: expected the period \(s\) of q_des, got None"),
-        (lambda c, k: pl.contact.predicted_joint_forces(pl.TimeSeries(np.zeros((5, 6)), 0.004), k, c, dt=0.008), pl.PeriodError, r"q_des: sampled every 0.004 s, but dt is 0.008 s"),
-        (lambda c, k: pl.contact.predicted_joint_forces(np.zeros((5, 6)), c, k, dt=0.008), TypeError, r"kinematics: expected a pathlearn.kinematics.Kinematics, got ContourContact"),
-        (lambda c, k: pl.contact.sensed_joint_forces(pl.Run(dt=0.008, command=np.zeros((5, 6)), measured=np.zeros((5, 6))), k, c), ValueError, r"run: expected a run with a force/torque sensor reading"),
-        (lambda c, k: pl.contact.gripper_wrench(k, c, np.zeros((4, 6)), np.zeros((3, 3))), pl.ShapeError, r"acceleration: expected shape \(4, 3\), got \(3, 3\)"),
+        (
+            lambda c, k: pl.contact.predicted_joint_forces(pl.TimeSeries(np.zeros((5, 6)), 0.004), k, c, dt=0.008),
+            pl.PeriodError,
+            r"q_des: sampled every 0.004 s, but dt is 0.008 s",
+        ),
+        (
+            lambda c, k: pl.contact.predicted_joint_forces(np.zeros((5, 6)), c, k, dt=0.008),
+            TypeError,
+            r"kinematics: expected a pathlearn.kinematics.Kinematics, got ContourContact",
+        ),
+        (
+            lambda c, k: pl.contact.sensed_joint_forces(pl.Run(dt=0.008, command=np.zeros((5, 6)), measured=np.zeros((5, 6))), k, c),
+            ValueError,
+            r"run: expected a run with a force/torque sensor reading",
+        ),
+        (
+            lambda c, k: pl.contact.gripper_wrench(k, c, np.zeros((4, 6)), np.zeros((3, 3))),
+            pl.ShapeError,
+            r"acceleration: expected shape \(4, 3\), got \(3, 3\)",
+        ),
         (lambda c, k: pl.contact.gripper_acceleration(k, c, np.zeros((4, 6)), 0.008), pl.ShapeError, r"q: expected at least 5 samples"),
         (lambda c, k: pl.contact.tracking_path(c, -0.1), ValueError, r"speed: expected a finite number > 0"),
         (lambda c, k: pl.contact.tracking_path(c.contour, 0.1), TypeError, r"contact: expected a pathlearn.contact.ContourContact, got Contour"),

@@ -125,7 +125,11 @@ def test_path_radius_and_set_up_defaults():
         (lambda: Contour((1.0, 0.0), 0.1), pl.ShapeError, r"centre: expected 3 values, got 2"),
         (lambda: Contour(1.0, 0.1), pl.ShapeError, r"centre: expected a point of shape \(3,\), got shape \(\)"),
         (lambda: Contour((1.0, 0.0, 1.0), -0.1), ValueError, r"radius: expected a finite number > 0"),
-        (lambda: Contour((1.0, 0.0, 1.0), 0.1, orders=(2, 3), amplitudes=(1e-5,), phases=(0, 0)), pl.ShapeError, r"amplitudes: expected 2 values like orders, got 1"),
+        (
+            lambda: Contour((1.0, 0.0, 1.0), 0.1, orders=(2, 3), amplitudes=(1e-5,), phases=(0, 0)),
+            pl.ShapeError,
+            r"amplitudes: expected 2 values like orders, got 1",
+        ),
         (lambda: Contour((1.0, 0.0, 1.0), 0.1, orders=(0,), amplitudes=(1e-5,), phases=(0,)), ValueError, r"orders\[0\]: expected an integer >= 1"),
         (lambda: Contour((1.0, 0.0, 1.0), 0.1, orders=(2,), amplitudes=(-1e-5,), phases=(0,)), ValueError, r"amplitudes: expected values >= 0"),
         (lambda: Contour((1.0, 0.0, 1.0), 0.1, orders=(2,), amplitudes=(0.01,), phases=(0,)), ValueError, r"amplitudes: expected small irregularities"),

@@ -412,8 +412,16 @@ def test_save_load_keeps_the_force_taps(tmp_path, fitted5, rng):
 
 def test_loads_format_version_1_as_eq4(tmp_path, fitted):
     # the layout written before the force taps existed
-    meta = {"format": "pathlearn.Feedforward", "format_version": 1, "units": {}, "n_w": 5, "prior_std": 1.0,
-            "n_t": list(fitted.n_t_), "stride": fitted.stride_, "command_dt": fitted.command_dt_}
+    meta = {
+        "format": "pathlearn.Feedforward",
+        "format_version": 1,
+        "units": {},
+        "n_w": 5,
+        "prior_std": 1.0,
+        "n_t": list(fitted.n_t_),
+        "stride": fitted.stride_,
+        "command_dt": fitted.command_dt_,
+    }
     path = tmp_path / "v1.npz"
     with path.open("wb") as fh:
         np.savez(fh, metadata=np.array(json.dumps(meta)), r=fitted.r_, noise_std=fitted.noise_std_)

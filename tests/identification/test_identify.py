@@ -131,7 +131,9 @@ def test_save_load_round_trip_is_exact(tmp_path, fir_model):
 
 
 def test_hand_written_model_round_trip(tmp_path):
-    model = JointModels(dt=0.016, command_dt=0.008, n_t=(2, 0), g=(np.array([0.4, 0.6]), np.array([1.0])), g0=[1e-3, 0.0], noise_std=[1e-5, 2e-5], joint_names=("a1", "a2"))
+    model = JointModels(
+        dt=0.016, command_dt=0.008, n_t=(2, 0), g=(np.array([0.4, 0.6]), np.array([1.0])), g0=[1e-3, 0.0], noise_std=[1e-5, 2e-5], joint_names=("a1", "a2")
+    )
     loaded = JointModels.load(model.save(tmp_path / "hand.npz"))
     assert loaded.selection == () and loaded.joint_names == ("a1", "a2") and loaded.stride == 2
     np.testing.assert_array_equal(loaded.g[0], model.g[0])
@@ -202,4 +204,3 @@ def test_bad_model(kwargs, error, match):
     args = {"dt": 0.008, "command_dt": 0.008, "n_t": (1,), "g": (np.ones(2),), "g0": [0.0], "noise_std": [0.0], **kwargs}
     with pytest.raises(error, match=match):
         JointModels(**args)
-

@@ -5,8 +5,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 import pathlearn as pl
-from pathlearn.errors import LimitError, NonFiniteError, ShapeError
 from pathlearn import _validation as validation
+from pathlearn.errors import LimitError, NonFiniteError, ShapeError
 from pathlearn.kinematics import serial
 
 HOME = pl.kinematics.MANUTEC_R3_HOME

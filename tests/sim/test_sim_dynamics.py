@@ -217,4 +217,3 @@ def test_payload_sits_where_the_reported_flange_frame_says(rng):
         rot, origin = joint_frames(chain, q)
         expected = kin.frames(q)[6] @ [0.03, -0.02, 0.2, 1.0]
         np.testing.assert_allclose(origin[5] + rot[5] @ chain.coms[5], expected[:3], rtol=0, atol=1e-12)
-

@@ -28,9 +28,7 @@ def _smooth_move(robot, n, amplitude, duration=1.0):
 def _best_delay(t, u, y):
     """Delay (s) minimising the squared difference between ``y(t)`` and ``u(t - delay)``."""
     late = t > 2.0
-    result = minimize_scalar(
-        lambda tau: np.mean((y[late] - np.interp(t[late] - tau, t, u)) ** 2), bounds=(0.0, 0.3), method="bounded", options={"xatol": 1e-6}
-    )
+    result = minimize_scalar(lambda tau: np.mean((y[late] - np.interp(t[late] - tau, t, u)) ** 2), bounds=(0.0, 0.3), method="bounded", options={"xatol": 1e-6})
     return result.x
 
 
@@ -50,9 +48,7 @@ def test_is_a_position_controlled_robot(robot):
 
 def test_overrides_reach_the_parameters():
     base = ManutecR3Parameters()
-    robot = ManutecR3(
-        base.replace(ks=0.4), payload=5.0, seed=3, dt=0.004, kp=10.0, dead_time=0.02, encoder_counts=4000, noise=1e-5, tool_offset=(0, 0, 0.1)
-    )
+    robot = ManutecR3(base.replace(ks=0.4), payload=5.0, seed=3, dt=0.004, kp=10.0, dead_time=0.02, encoder_counts=4000, noise=1e-5, tool_offset=(0, 0, 0.1))
     p = robot.parameters
     assert (p.payload_mass, p.seed, p.ks[0]) == (5.0, 3, 0.4)
     np.testing.assert_array_equal(p.kp, 10.0)
@@ -207,7 +203,11 @@ def test_bad_overrides_raise_clear_errors(kwargs, error, match):
     [
         ({"joint_offsets": np.zeros((5, 3))}, pl.ShapeError, r"joint_offsets: expected shape \(6, 3\), got \(5, 3\)"),
         ({"joint_axes": np.ones((6, 3))}, ValueError, r"joint_axes: expected unit vectors"),
-        ({"joint_offsets": np.vstack([ManutecR3Parameters().joint_offsets[:5], [0.02, 0.0, 0.125]])}, ValueError, r"not the r3's spherical-wrist layout .* got a5 = -0.02"),
+        (
+            {"joint_offsets": np.vstack([ManutecR3Parameters().joint_offsets[:5], [0.02, 0.0, 0.125]])},
+            ValueError,
+            r"not the r3's spherical-wrist layout .* got a5 = -0.02",
+        ),
         ({"link_inertias": -np.ones((6, 3, 3))}, ValueError, r"link_inertias: expected symmetric positive definite"),
         ({"stiction_peak": 0.5}, ValueError, r"stiction_peak: expected stiction peak factors >= 1"),
         ({"gear_ratio": (1, 2, 3, 4, 5, 0)}, ValueError, r"gear_ratio: expected non-zero values"),

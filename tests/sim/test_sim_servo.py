@@ -1,5 +1,7 @@
 """Pieces of the servo kernel against hand-computed references, and the compiled kernel against its Python source."""
 
+from functools import partial
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -99,12 +101,17 @@ def test_speed_loop_limits_the_current_and_does_not_wind_up(error, integral, exp
     assert new == pytest.approx(expected_integral, rel=1e-15)
 
 
+def _quantize_to(x, step):
+    """``x`` rounded to whole encoder steps."""
+    return step * np.floor(x / step + 0.5)
+
+
 def _servo_step_python(servo, drives, reference, angle, speed, integral, current):
     """One servo period of the cascade, written out in plain Python (floats, no numba)."""
     torque, new_integral, new_current = [], [], []
     for j in range(reference.size):
         c = servo.encoder_step[j]
-        quantize = lambda x: c * np.floor(x / c + 0.5)  # noqa: E731
+        quantize = partial(_quantize_to, step=c)
         error = servo.kp[j] * (quantize(drives.ratio[j] * reference[j]) - quantize(angle[j])) - speed[j]
         i_ref = servo.ks[j] * (error + integral[j] / servo.integral_time[j])
         limit = drives.current_limit[j]

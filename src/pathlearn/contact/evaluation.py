@@ -36,7 +36,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
 from scipy.signal import butter, filtfilt
 
 from .._validation import as_count, as_positive, readonly
@@ -44,14 +43,11 @@ from ..interfaces import Run
 from .forces import ACCELERATION_WINDOW, _flange, sensed_contact_wrench
 from .model import ContourContact
 
-
 #: Default cut-off (Hz) of the zero-phase low-pass applied to the sensed deviation.
 SENSOR_CUTOFF = 10.0
 
 
-def sensed_deviation(
-    run: Run, kinematics, contact: ContourContact, *, window: float = ACCELERATION_WINDOW, cutoff: float | None = SENSOR_CUTOFF
-) -> np.ndarray:
+def sensed_deviation(run: Run, kinematics, contact: ContourContact, *, window: float = ACCELERATION_WINDOW, cutoff: float | None = SENSOR_CUTOFF) -> np.ndarray:
     """Deviation (N, 3) m of the contact point from the measured TCP, from the sensor reading.
 
     ``CompliantSensor.deviation`` of :func:`~pathlearn.contact.forces.sensed_contact_wrench`
@@ -88,8 +84,7 @@ def _on_grid(theta, values, grid, name):
     if gaps.max() > max(5 * step, np.radians(5.0)):
         k = int(np.argmax(gaps))
         raise ValueError(
-            f"{name}: expected a run around the whole contour, but no sample lies between "
-            f"{np.degrees(t[k]):.1f} and {np.degrees(t[k] + gaps[k]):.1f} deg"
+            f"{name}: expected a run around the whole contour, but no sample lies between {np.degrees(t[k]):.1f} and {np.degrees(t[k] + gaps[k]):.1f} deg"
         )
     return np.interp(grid, t, values[order], period=2 * np.pi)
 

@@ -24,10 +24,10 @@ from numba import njit
 
 from .. import _npzfile
 from .._validation import as_count, as_positive, as_signal, as_table, as_vector, check_dt, check_period, readonly
-from ..interfaces import TimeSeries
 from ..errors import NotFittedError, ShapeError
-from ..identification import JointModels
 from ..estimation import estimate
+from ..identification import JointModels
+from ..interfaces import TimeSeries
 
 __all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION"]
 

@@ -168,7 +168,12 @@ def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_
     fits = [_fit_joint(ud[:, j], yd[:, j], n_t_cands, n_g_cands, j) for j in range(u.shape[1])]
     n_ts, gs, g0s, sigmas, selections = zip(*fits)
     for what, top, at_top, advice in (
-        ("n_g", max(n_g_cands), [sel.at_bound for sel in selections], "their impulse responses may be truncated; identify at a longer period or with a larger max_n_g"),
+        (
+            "n_g",
+            max(n_g_cands),
+            [sel.at_bound for sel in selections],
+            "their impulse responses may be truncated; identify at a longer period or with a larger max_n_g",
+        ),
         ("n_t", max(n_t_cands), [sel.n_t_at_bound for sel in selections], "their dead times may be longer; search a larger max_n_t"),
     ):
         joints = [j for j, hit in enumerate(at_top) if hit]

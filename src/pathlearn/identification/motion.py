@@ -86,7 +86,9 @@ def training_motion(robot, *, n_samples=200, period=None, amplitude=None, q0=Non
     """
     for attr in ("n_joints", "dt", "limits", "resolution"):
         if not hasattr(robot, attr):
-            raise TypeError(f"robot: expected a PositionControlledRobot (n_joints, dt, limits, resolution, execute), got {type(robot).__name__} without {attr!r}")
+            raise TypeError(
+                f"robot: expected a PositionControlledRobot (n_joints, dt, limits, resolution, execute), got {type(robot).__name__} without {attr!r}"
+            )
     if not isinstance(robot.limits, JointLimits):
         raise TypeError(f"robot.limits: expected a pathlearn.JointLimits, got {type(robot.limits).__name__}")
     n = as_count("robot.n_joints", robot.n_joints, minimum=1)
@@ -130,8 +132,7 @@ def training_motion(robot, *, n_samples=200, period=None, amplitude=None, q0=Non
     if given and np.any(scale < 1):
         j = int(np.argmin(scale))
         raise LimitError(
-            f"amplitude: joint {j}: an excitation of {level[j]:.3g} rad leaves the robot's limits; at most about "
-            f"{level[j] * scale[j]:.3g} rad fits"
+            f"amplitude: joint {j}: an excitation of {level[j]:.3g} rad leaves the robot's limits; at most about {level[j] * scale[j]:.3g} rad fits"
         )
     counts = level * scale / np.where(resolution > 0, resolution, np.nan)
     if np.any(counts < MIN_COUNTS):  # joints of unknown resolution (nan) are not checked

@@ -91,8 +91,7 @@ class JointLimits:
                 k, j = np.argwhere(over)[0]
                 limit, unit, word = (self.speed, "rad/s", "speed") if order == 1 else (self.acceleration, "rad/s²", "acceleration")
                 raise LimitError(
-                    f"{name}: the {word} from sample {k} to {k + order} on joint {j} is "
-                    f"{abs(rate[k, j]):.6g} {unit}, above the limit {limit[j]:.6g} {unit}"
+                    f"{name}: the {word} from sample {k} to {k + order} on joint {j} is {abs(rate[k, j]):.6g} {unit}, above the limit {limit[j]:.6g} {unit}"
                 )
         return u
 

@@ -30,8 +30,22 @@ __all__ = ["TimeSeries", "period_of"]
 
 #: numpy functions whose result lies on the input's sampling grid (time still along axis 0).
 _SAME_GRID = {
-    np.copy, np.clip, np.round, np.around, np.abs, np.absolute, np.unwrap, np.where, np.nan_to_num,
-    np.real, np.ascontiguousarray, np.asfortranarray, np.zeros_like, np.ones_like, np.empty_like, np.full_like,
+    np.copy,
+    np.clip,
+    np.round,
+    np.around,
+    np.abs,
+    np.absolute,
+    np.unwrap,
+    np.where,
+    np.nan_to_num,
+    np.real,
+    np.ascontiguousarray,
+    np.asfortranarray,
+    np.zeros_like,
+    np.ones_like,
+    np.empty_like,
+    np.full_like,
 }
 
 

@@ -96,10 +96,22 @@ def dh_from_chain(joint_offsets, joint_axes) -> tuple[dict, np.ndarray]:
         theta[i] = np.arctan2(np.dot(np.cross(x, x_next), z_prev), np.dot(x, x_next))
         rest = r - d[i] * z_prev - a[i] * x_next
         x = x_next
-    zeros = {"d2": d[1], "d3": d[2], "d5": d[4], "a4": a[3], "a5": a[4], "a6": a[5], "theta_offset4": theta[3], "theta_offset5": theta[4], "theta_offset6": theta[5]}
+    zeros = {
+        "d2": d[1],
+        "d3": d[2],
+        "d5": d[4],
+        "a4": a[3],
+        "a5": a[4],
+        "a6": a[5],
+        "theta_offset4": theta[3],
+        "theta_offset5": theta[4],
+        "theta_offset6": theta[5],
+    }
     wrong = {name: value for name, value in zeros.items() if abs(value) > _TOL}
     if wrong:
         got = ", ".join(f"{name} = {value:.6g}" for name, value in wrong.items())
-        raise ValueError(f"joint_offsets, joint_axes: not the r3's spherical-wrist layout (expected d2 = d3 = d5 = a4 = a5 = a6 = 0 and zero theta offsets of joints 4-6), got {got}")
+        raise ValueError(
+            f"joint_offsets, joint_axes: not the r3's spherical-wrist layout (expected d2 = d3 = d5 = a4 = a5 = a6 = 0 and zero theta offsets of joints 4-6), got {got}"
+        )
     table = {"d": tuple(d), "a": tuple(a), "alpha": _ALPHA, "theta_offset": tuple(theta)}
     return table, np.column_stack([x, np.cross(axes[5], x), axes[5]])

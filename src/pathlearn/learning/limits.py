@@ -70,7 +70,7 @@ class Corrector:
         correction, local = base - self.nominal, np.ones_like(change)
         touched = np.zeros(change.shape, dtype=bool)
         notes = []
-        for halving in range(_HALVINGS + 1):
+        for halving in range(_HALVINGS + 1):  # noqa: B007 (the count is reported after the loop)
             u, clamps = self._build(correction + local * change)
             bad = self.limits.violations(u, self.dt)
             if not bad.any():
@@ -88,8 +88,7 @@ class Corrector:
         if touched.any():
             rows = np.nonzero(touched.any(axis=1))[0]
             notes.append(
-                f"correction reduced up to {2**halving}x near samples {rows.min()}-{rows.max()} of joints {_joints(touched)} "
-                f"for the speed/acceleration limits"
+                f"correction reduced up to {2**halving}x near samples {rows.min()}-{rows.max()} of joints {_joints(touched)} for the speed/acceleration limits"
             )
         try:  # the limits' own check decides
             return self.limits.check(u, self.dt, name="corrected commands"), clamps + notes

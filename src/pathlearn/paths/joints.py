@@ -10,7 +10,6 @@ from ..interfaces import JointLimits, TimeSeries
 from ..kinematics import Kinematics
 from .path import Path
 
-
 #: Samples per chunk of the unwrapping and the jump check (bounds their temporaries to a few MB).
 _CHUNK = 65_536
 #: rad, largest change of a joint between two samples that is not a jump through a singularity.

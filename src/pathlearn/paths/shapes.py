@@ -40,7 +40,7 @@ class _Curve:
     def __init__(self):
         self.segments: list[tuple[float, Callable[[np.ndarray], np.ndarray]]] = []
 
-    def line(self, start, end) -> "_Curve":
+    def line(self, start, end) -> _Curve:
         start, end = np.asarray(start, float), np.asarray(end, float)
         length = float(np.linalg.norm(end - start))
         if length > 0:
@@ -48,7 +48,7 @@ class _Curve:
             self.segments.append((length, lambda s: start + s[:, None] * u))
         return self
 
-    def arc(self, centre, radius, e1, e2, angle0, sweep) -> "_Curve":
+    def arc(self, centre, radius, e1, e2, angle0, sweep) -> _Curve:
         """Arc from ``angle0`` over ``sweep`` rad (positive: from e1 towards e2)."""
         centre = np.asarray(centre, float)
 
@@ -59,7 +59,7 @@ class _Curve:
         self.segments.append((abs(sweep) * radius, f))
         return self
 
-    def corner(self, start, tangent, normal, min_radius) -> "_Curve":
+    def corner(self, start, tangent, normal, min_radius) -> _Curve:
         """A quarter turn from ``tangent`` to ``normal`` whose curvature rises linearly from 0 to
         ``1 / min_radius`` and falls back (two clothoids): no jump in curvature, hence none in
         the acceleration along the path. The corner's vertex lies ``corner_reach(min_radius)``
@@ -177,9 +177,7 @@ def circle(
     return _traverse(curve, speed=speed, accel=accel, dt=dt, settle=settle, orientation=orientation, name=label)
 
 
-def line(
-    start, end, speed: float, *, orientation="downside", accel: float = 2.0, dt: float = 0.008, settle: float = 0.5, name: str | None = None
-) -> Path:
+def line(start, end, speed: float, *, orientation="downside", accel: float = 2.0, dt: float = 0.008, settle: float = 0.5, name: str | None = None) -> Path:
     """A straight line from ``start`` to ``end`` (3,) m at ``speed`` m/s, sampled every ``dt`` s.
 
     Parameters
@@ -256,12 +254,18 @@ def rectangle(
     rc = as_positive("corner_radius", corner_radius)
     reach = corner_reach(rc)
     if 2 * reach > min(w, h):
-        raise ValueError(f"corner_radius: expected at most {min(w, h) / 2 / reach * rc:.4g} m for a {w} x {h} m rectangle (the blends must fit the shorter side), got {rc} m")
+        raise ValueError(
+            f"corner_radius: expected at most {min(w, h) / 2 / reach * rc:.4g} m for a {w} x {h} m rectangle (the blends must fit the shorter side), got {rc} m"
+        )
     e1, e2 = _plane_axes(plane)
     start = c - (h / 2) * e2
     # vertices counter-clockwise from the first edge's end, each with the edge direction leading to it
-    vertices = [(c + (w / 2) * e1 - (h / 2) * e2, e1), (c + (w / 2) * e1 + (h / 2) * e2, e2),
-                (c - (w / 2) * e1 + (h / 2) * e2, -e1), (c - (w / 2) * e1 - (h / 2) * e2, -e2)]
+    vertices = [
+        (c + (w / 2) * e1 - (h / 2) * e2, e1),
+        (c + (w / 2) * e1 + (h / 2) * e2, e2),
+        (c - (w / 2) * e1 + (h / 2) * e2, -e1),
+        (c - (w / 2) * e1 - (h / 2) * e2, -e2),
+    ]
     curve, point = _Curve(), start
     for vertex, tangent in vertices:
         normal = np.cross(np.cross(e1, e2), tangent)  # the tangent turned by +90 degrees in the plane
@@ -271,4 +275,3 @@ def rectangle(
     curve.line(point, start)
     label = name or f"{plane} rectangle {w * 1e3:.0f}x{h * 1e3:.0f} mm at {speed * 1e3:.0f} mm/s"
     return _traverse(curve, speed=speed, accel=accel, dt=dt, settle=settle, orientation=orientation, name=label)
-

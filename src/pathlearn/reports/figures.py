@@ -27,13 +27,17 @@ def write_figures(demo: DemoResult, out: Path) -> list[Path]:
     dt = demo.dt
 
     training = demo.training
-    ax = plots.plot_projection(demo.kinematics, training.q_des, {"actual (encoders), before learning": training.learned.runs[0].measured},
-                               ax=plots.axes(), title="Figure 2 analogue: hor. and vert. circles, gripper upside, 500 mm/s")
+    ax = plots.plot_projection(
+        demo.kinematics,
+        training.q_des,
+        {"actual (encoders), before learning": training.learned.runs[0].measured},
+        ax=plots.axes(),
+        title="Figure 2 analogue: hor. and vert. circles, gripper upside, 500 mm/s",
+    )
     plots.save(ax, out / FIGURES["projection"])
 
     history = demo.table1.learning.learned.cartesian  # each execution's Cartesian errors, from the encoders
-    errors = {label: history[i]
-              for i, label in ((0, "before learning"), (1, "after 1st iteration"), (2, "after 2nd iteration")) if i < len(history)}
+    errors = {label: history[i] for i, label in ((0, "before learning"), (1, "after 1st iteration"), (2, "after 2nd iteration")) if i < len(history)}
     ax = plots.plot_error_along_path(errors, dt, ax=plots.axes(), title="Figure 5 analogue: error along Table 1's circle")
     plots.save(ax, out / FIGURES["error_along_path"])
 
@@ -46,13 +50,13 @@ def write_figures(demo: DemoResult, out: Path) -> list[Path]:
 
     _, axes = plots.grid(len(demo.table2))
     for ax, row in zip(axes, demo.table2):
-        plots.plot_error_along_path({"without": row.without.encoders, "feedforward": row.feedforward.encoders}, dt, ax=ax,
-                                    title=f"{row.path}, {row.speed_mm_s} mm/s")
+        plots.plot_error_along_path(
+            {"without": row.without.encoders, "feedforward": row.feedforward.encoders}, dt, ax=ax, title=f"{row.path}, {row.speed_mm_s} mm/s"
+        )
     plots.save(axes[0], out / FIGURES["table2_paths"])
 
     t3 = demo.table3
     curves = {f"{v} mm/s": values for v, values in zip(t3.figure7_speeds, t3.figure7_mm)}
-    ax = plots.plot_figure7(t3.figure7_angle, curves, ax=plots.axes(),
-                            title="Figure 7 analogue: sensed minus measured radial position, learned feedforward")
+    ax = plots.plot_figure7(t3.figure7_angle, curves, ax=plots.axes(), title="Figure 7 analogue: sensed minus measured radial position, learned feedforward")
     plots.save(ax, out / FIGURES["figure7"])
     return [out / name for name in FIGURES.values()]

@@ -97,8 +97,9 @@ def plot_figure7(angle, curves: dict, *, ax=None, title=None):
     ax = _axes(ax)
     for label, values in curves.items():
         ax.plot(np.degrees(angle), values, lw=1.0, label=label)
-    return _finish(ax, "contour angle [deg]", "sensed minus measured radial position [mm]",
-                   title or "Difference between sensed and measured radial position", grid="major")
+    return _finish(
+        ax, "contour angle [deg]", "sensed minus measured radial position [mm]", title or "Difference between sensed and measured radial position", grid="major"
+    )
 
 
 def save(ax, path) -> None:

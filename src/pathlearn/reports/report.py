@@ -144,9 +144,12 @@ def write_markdown(demo: DemoResult, out: Path, runtime_s: float) -> Path:
     notes = _shortfalls(demo)
     if notes:
         lines += [f"- {n}" for n in notes]
-        lines += ["", "The paper explains the same kind of residual (section 3): nonlinear effects that iterative "
-                  "learning compensates but one linear filter per joint cannot represent, and a model learned on "
-                  "one path that does not predict the reactions in other regions of the workspace."]
+        lines += [
+            "",
+            "The paper explains the same kind of residual (section 3): nonlinear effects that iterative "
+            "learning compensates but one linear filter per joint cannot represent, and a model learned on "
+            "one path that does not predict the reactions in other regions of the workspace.",
+        ]
     else:
         lines.append("Every learning number is at or below the paper's.")
     lines += ["", "## Geometry", "", (ex.__doc__ or "").strip(), ""]

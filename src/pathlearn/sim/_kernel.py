@@ -155,9 +155,7 @@ def kinematics_into(chain, q, kin):
         local[1, 0], local[1, 1], local[1, 2] = t * x * y + s * z, t * y * y + c, t * y * z - s * x
         local[2, 0], local[2, 1], local[2, 2] = t * x * z - s * y, t * y * z + s * x, t * z * z + c
         for r in range(3):
-            kin.origin[i, r] = prev_origin[r] + (
-                prev[r, 0] * chain.offsets[i, 0] + prev[r, 1] * chain.offsets[i, 1] + prev[r, 2] * chain.offsets[i, 2]
-            )
+            kin.origin[i, r] = prev_origin[r] + (prev[r, 0] * chain.offsets[i, 0] + prev[r, 1] * chain.offsets[i, 1] + prev[r, 2] * chain.offsets[i, 2])
             kin.axis[i, r] = prev[r, 0] * x + prev[r, 1] * y + prev[r, 2] * z
             for col in range(3):
                 kin.rot[i, r, col] = prev[r, 0] * local[0, col] + prev[r, 1] * local[1, col] + prev[r, 2] * local[2, col]

@@ -221,9 +221,7 @@ class ManutecR3Parameters:
     friction_rv1: np.ndarray = _param((0.13 / 160, 0.1 / 130, 0.2 / 130, 9.8, 0.03, 3.92), (_N,), "nonnegative")
     stiction_peak: np.ndarray = _param((1.0, 1.0, 1.0, 26.7 / 21.8, 39.6 / 30.1, 16.8 / 10.9), (_N,), "peak")
     current_max: np.ndarray = _param(9.0, (_N,), "positive")
-    torque_max: np.ndarray = _param(
-        (945.0, 1890.0, 540.0, *(k * 9.0 * abs(i) for k, i in zip(_TORQUE_CONSTANT[3:], _RATIO[3:]))), (_N,), "positive"
-    )
+    torque_max: np.ndarray = _param((945.0, 1890.0, 540.0, *(k * 9.0 * abs(i) for k, i in zip(_TORQUE_CONSTANT[3:], _RATIO[3:]))), (_N,), "positive")
     speed_max: np.ndarray = _param((3.0, 1.5, 5.0, 3.1, 3.1, 4.1), (_N,), "positive")
     acceleration_max: np.ndarray = _param((15.0, 15.0, 15.0, 60.0, 60.0, 60.0), (_N,), "positive")
     position_min: np.ndarray = _param(tuple(np.radians([-170.0, -135.0, -150.0, -270.0, -120.0, -270.0])), (_N,))
