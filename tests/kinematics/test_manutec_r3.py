@@ -60,10 +60,10 @@ def test_a_rotated_wrist_axis_is_expressed_with_its_own_theta_offset():
 @pytest.mark.parametrize(
     ("change", "match"),
     [
-        (lambda o, a: (o, np.vstack([[0, 1.0, 0], a[1:]])), r"joint 1 must turn about the world z axis through the origin"),
-        (lambda o, a: (np.vstack([[0.1, 0, 0.351], o[1:]]), a), r"joint 1 must turn about the world z axis"),
-        (lambda o, a: (o, np.vstack([a[:1], [[1.0, 0, 0]], a[2:]])), r"joint 3 must be parallel to joint 2"),
-        (lambda o, a: (o, np.vstack([a[:3], [[0, 1.0, 0]], a[4:]])), r"joint 4 must be perpendicular to joint 3"),
+        (lambda o, a: (o, np.vstack([[0, 1.0, 0], a[1:]])), r"joint 0 \(the first\) must turn about the world z axis through the origin"),
+        (lambda o, a: (np.vstack([[0.1, 0, 0.351], o[1:]]), a), r"joint 0 \(the first\) must turn about the world z axis"),
+        (lambda o, a: (o, np.vstack([a[:1], [[1.0, 0, 0]], a[2:]])), r"joint 2 must be parallel to joint 1"),
+        (lambda o, a: (o, np.vstack([a[:3], [[0, 1.0, 0]], a[4:]])), r"joint 3 must be perpendicular to joint 2"),
         (lambda o, a: (np.vstack([o[:3], [[-0.155, 0.05, 0.414]], o[4:]]), a), r"not the r3's spherical-wrist layout .* got d3 = 0.05"),
         (lambda o, a: (np.vstack([o[:5], [[0.02, 0, 0.125]]]), a), r"got a5 = -0.02"),
         (lambda o, a: (o[:5], a[:5]), r"joint_offsets, joint_axes: expected shape \(6, 3\), got \(5, 3\) and \(5, 3\)"),

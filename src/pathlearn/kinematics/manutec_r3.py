@@ -70,7 +70,7 @@ def dh_from_chain(joint_offsets, joint_axes) -> tuple[dict, np.ndarray]:
     up = np.array([0.0, 0.0, 1.0])
     if np.abs(axes[0] - up).max() > _TOL or np.abs(offsets[0, :2]).max() > _TOL:
         raise ValueError(
-            "joint_axes, joint_offsets: joint 1 must turn about the world z axis through the origin "
+            "joint_axes, joint_offsets: joint 0 (the first) must turn about the world z axis through the origin "
             f"(the DH base frame), got axis {axes[0].tolist()} through {offsets[0].tolist()} m"
         )
     d, a, theta = np.zeros(6), np.zeros(6), np.zeros(6)
@@ -82,7 +82,7 @@ def dh_from_chain(joint_offsets, joint_axes) -> tuple[dict, np.ndarray]:
         r = rest + offsets[i + 1] if i < 5 else rest  # a point of the next axis (the flange for i = 5)
         if _ALPHA[i] == 0.0:
             if np.abs(z_next - z_prev).max() > _TOL:
-                raise ValueError(f"joint_axes: joint {i + 2} must be parallel to joint {i + 1}, got {z_next.tolist()} and {z_prev.tolist()}")
+                raise ValueError(f"joint_axes: joint {i + 1} must be parallel to joint {i}, got {z_next.tolist()} and {z_prev.tolist()}")
             along = np.dot(r, z_prev)
             normal = r - along * z_prev
             a[i] = np.linalg.norm(normal)
@@ -90,7 +90,7 @@ def dh_from_chain(joint_offsets, joint_axes) -> tuple[dict, np.ndarray]:
             x_next = normal / a[i] if a[i] > _TOL else x
         else:
             if abs(np.dot(z_prev, z_next)) > _TOL:
-                raise ValueError(f"joint_axes: joint {i + 2} must be perpendicular to joint {i + 1}, got {z_next.tolist()} and {z_prev.tolist()}")
+                raise ValueError(f"joint_axes: joint {i + 1} must be perpendicular to joint {i}, got {z_next.tolist()} and {z_prev.tolist()}")
             x_next = np.cross(z_prev, z_next) if _ALPHA[i] > 0 else np.cross(z_next, z_prev)  # x_i turns z_{i-1} into z_i by alpha_i
             d[i], a[i] = np.dot(r, z_prev), np.dot(r, x_next)
         theta[i] = np.arctan2(np.dot(np.cross(x, x_next), z_prev), np.dot(x, x_next))
