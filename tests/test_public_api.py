@@ -31,3 +31,12 @@ def test_design_md_workflow():
     after = pl.metrics.path_errors(robot.kinematics, q_des, learned.best_run.measured)
     assert after.pose_mean < before.pose_mean / 10
     assert set(before.table()) >= {"pose_mm", "path_mm", "trailing_mm"}
+
+
+def test_every_subpackage_loads_on_first_use_in_a_fresh_interpreter():
+    import subprocess
+    import sys
+
+    names = ["learning.within_limits", "identification.identify", "feedforward.Feedforward", "paths.resample", "TimeSeries", "PeriodError", "FormatError"]
+    code = "import pathlearn as pl\n" + "\n".join(f"pl.{name}" for name in names)
+    subprocess.run([sys.executable, "-c", code], check=True)
