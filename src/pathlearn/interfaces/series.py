@@ -31,6 +31,7 @@ __all__ = ["TimeSeries", "period_of"]
 #: numpy functions whose result lies on the input's sampling grid (time still along axis 0).
 _SAME_GRID = {
     np.copy,
+    np.cumsum,
     np.clip,
     np.round,
     np.around,
