@@ -15,11 +15,11 @@ from ..errors import LimitError, ShapeError
 from .series import TimeSeries
 
 
-def _readonly_series(arr: np.ndarray, dt: float) -> TimeSeries:
-    """A read-only copy of ``arr`` carrying the period ``dt`` (s)."""
-    out = TimeSeries(readonly(arr), dt)
-    out.setflags(write=False)
-    return out
+def _frozen_series(fresh: np.ndarray, dt: float) -> TimeSeries:
+    """``fresh`` (an array nobody else holds, e.g. from ``as_signal``) made read-only, carrying
+    the period ``dt`` (s); no copy."""
+    fresh.setflags(write=False)
+    return TimeSeries(fresh, dt)
 
 
 @dataclass(frozen=True)
@@ -148,18 +148,18 @@ class Run:
         measured = as_signal("measured", self.measured, n_joints=command.shape[1])
         if measured.shape != command.shape:
             raise ShapeError(f"measured: expected shape {command.shape} like command, got {measured.shape}")
-        object.__setattr__(self, "command", _readonly_series(command, dt))
-        object.__setattr__(self, "measured", _readonly_series(measured, dt))
+        object.__setattr__(self, "command", _frozen_series(command, dt))
+        object.__setattr__(self, "measured", _frozen_series(measured, dt))
         if self.true is not None:
             true = as_signal("true", self.true, n_joints=command.shape[1])
             if true.shape != command.shape:
                 raise ShapeError(f"true: expected shape {command.shape} like command, got {true.shape}")
-            object.__setattr__(self, "true", _readonly_series(true, dt))
+            object.__setattr__(self, "true", _frozen_series(true, dt))
         if self.wrench is not None:
             wrench = as_signal("wrench", self.wrench, column="component")
             if wrench.shape != (command.shape[0], 6):
                 raise ShapeError(f"wrench: expected shape ({command.shape[0]}, 6) (force N, torque N m per sample), got {wrench.shape}")
-            object.__setattr__(self, "wrench", _readonly_series(wrench, dt))
+            object.__setattr__(self, "wrench", _frozen_series(wrench, dt))
 
     @property
     def n_samples(self) -> int:
