@@ -316,6 +316,12 @@ CASES = [
         PE,
         "u: sampled every 0.004 s, but dt is 0.008 s",
     ),
+    (
+        "identify two periods",
+        lambda: call(pl.identify, pl.TimeSeries(excitation(), 0.004), pl.TimeSeries(excitation(), 0.008)),
+        PE,
+        "y: sampled every 0.008 s, but the period of u is 0.004 s",
+    ),
     ("identify n_g", lambda: call(pl.identify, excitation(), excitation(), dt=0.008, n_g=0), ValueError, "n_g: expected an integer >= 1, got 0"),
     ("identify complex", lambda: call(pl.identify, excitation() * 1j, excitation(), dt=0.008), E, "u: .* got complex numbers"),
     ("identify short", lambda: call(pl.identify, excitation(20), excitation(20), dt=0.008), E, "u: too few samples for the model order"),

@@ -66,6 +66,23 @@ def _bit_flip(good, path):
 DAMAGES["bit flip"] = (_bit_flip, "damaged: the checksum of its member")
 
 
+def _directory_flip(offset: int, mask: int):
+    """Flip bits in the first entry of the zip's central directory: its byte 6 (the version
+    needed to extract, which zipfile then does not support) or 8 (the flags, bit 0: encrypted)."""
+
+    def damage(good, path):
+        data = bytearray(good.read_bytes())
+        with zipfile.ZipFile(good) as z:
+            data[z.start_dir + offset] ^= mask
+        path.write_bytes(bytes(data))
+
+    return damage
+
+
+DAMAGES["zip version"] = (_directory_flip(6, 0x80), "NotImplementedError")
+DAMAGES["encrypted flag"] = (_directory_flip(8, 0x01), "RuntimeError: File 'metadata.npy' is encrypted")
+
+
 @pytest.mark.parametrize("kind", ["JointModels", "Feedforward"])
 @pytest.mark.parametrize("damage", sorted(DAMAGES))
 def test_damaged_files_raise_one_format_error_naming_the_file(saved, tmp_path, kind, damage):

@@ -56,9 +56,10 @@ def read(path, fmt: str, versions: tuple[int, ...]) -> tuple[Path, dict, dict]:
             raise FormatError(f"{path}: damaged: the checksum of its member {damaged!r} does not match (a changed or corrupted file)")
         with np.load(path, allow_pickle=False) as data:
             arrays = {key: data[key] for key in data.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error, KeyError) as exc:
-        if isinstance(exc, FormatError):
-            raise
+    except FormatError:
+        raise
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error, KeyError, NotImplementedError, RuntimeError) as exc:
+        # a damaged header can claim a zip version or an encryption that zipfile does not support
         raise FormatError(f"{path}: not a readable pathlearn .npz file ({type(exc).__name__}: {exc})") from None
     if "metadata" not in arrays:
         raise FormatError(f"{path}: not a pathlearn file: it has no 'metadata' record (arrays: {sorted(arrays)})")

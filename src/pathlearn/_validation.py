@@ -210,7 +210,7 @@ def check_period(name: str, value, dt: float, *, owner: str) -> None:
     ``owner`` says whose period ``dt`` is, e.g. ``"robot.dt"``. A bare array passes (it is taken
     at ``dt``).
     """
-    carried = getattr(value, "dt", None) if isinstance(value, np.ndarray) else None
+    carried = carried_period(value)
     if carried is not None and abs(carried - dt) > 1e-9 * dt:
         raise PeriodError(
             f"{name}: sampled every {carried:g} s, but {owner} is {dt:g} s; resample it explicitly (pathlearn.paths.resample) or pass a series at {dt:g} s"

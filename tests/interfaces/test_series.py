@@ -31,6 +31,11 @@ def q():
         lambda q: np.cumsum(q, axis=0),
         lambda q: q.reshape(10, 6),
         lambda q: q.astype(np.float32),
+        lambda q: q.sum(axis=1),
+        lambda q: np.linalg.norm(q, axis=1),
+        lambda q: np.mean(q, axis=-1),
+        lambda q: q @ np.ones(6),
+        lambda q: np.where(q > 3, q, 0.0),
     ],
 )
 def test_operations_on_the_same_grid_keep_the_period(q, op):
@@ -57,8 +62,14 @@ def test_operations_on_the_same_grid_keep_the_period(q, op):
         lambda q: np.diff(q, axis=0),
         lambda q: np.concatenate([q, q]),
         lambda q: q.mean(axis=0),
-        lambda q: np.linalg.norm(q, axis=1),
+        lambda q: np.sum(q, axis=0),
         lambda q: np.add.reduce(q, axis=0),
+        lambda q: q.T @ q,
+        lambda q: q[:1] + np.zeros((10, 6)),
+        lambda q: np.zeros_like(q, shape=(5, 6)),
+        lambda q: np.where(q[:, 0] > 3)[0],
+        lambda q: q[:, 0].argsort(),
+        lambda q: np.sort(q, axis=0),
     ],
 )
 def test_operations_that_change_the_grid_drop_the_period(q, op):
@@ -78,6 +89,27 @@ def test_two_periods_do_not_mix(q):
     with pytest.raises(pl.PeriodError, match="numpy.concatenate"):
         np.concatenate([q, other])
     assert (q - np.zeros((10, 6))).dt == 0.004  # a bare array takes the series' period
+
+
+def test_sorting_in_place_along_time_drops_the_period(q):
+    rows = q.copy()
+    rows.sort(axis=1)  # each sample's values sorted: still on the grid
+    assert rows.dt == 0.004
+    column = q[:, 2].copy()
+    column.sort()
+    assert column.dt is None
+    q.partition(3, axis=0)
+    assert q.dt is None
+
+
+def test_assigning_a_series_of_another_period_is_refused(q):
+    with pytest.raises(pl.PeriodError, match="setitem: assigns a series sampled every 0.008 s into one sampled every 0.004 s"):
+        q[...] = pl.TimeSeries(np.zeros((10, 6)), dt=0.008)
+    q[2:4] = np.ones((2, 6))  # a bare array is taken at the series' period
+    q[:] = q + 1.0
+    assert q.dt == 0.004
+    with pytest.raises(pl.PeriodError, match="numpy.clip"):
+        np.clip(q, a_min=pl.TimeSeries(np.zeros((10, 6)), dt=0.008), a_max=1.0)  # keyword arguments too
 
 
 def test_period_survives_pickling_and_views_share_data(q):

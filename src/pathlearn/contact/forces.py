@@ -91,7 +91,7 @@ def contact_wrench(kinematics, contact: ContourContact, q, qd=None) -> np.ndarra
     return np.hstack([force, np.cross(lever, force)])
 
 
-def gripper_acceleration(kinematics, contact: ContourContact, q, dt: float, *, window: float = ACCELERATION_WINDOW) -> np.ndarray:
+def gripper_acceleration(kinematics, contact: ContourContact, q, dt: float, *, window: float = ACCELERATION_WINDOW) -> TimeSeries:
     """Acceleration (n, 3) m/s² of the gripper's centre of mass along joint angles ``q`` (n, 6) rad.
 
     Row k is the mean acceleration over the sample period ending at ``k * dt`` (what the sensor's
@@ -113,7 +113,7 @@ def gripper_acceleration(kinematics, contact: ContourContact, q, dt: float, *, w
         raise ShapeError(f"q: expected at least 5 samples to estimate accelerations, got {n}")
     velocity = savgol_filter(p, length, 3, deriv=1, delta=dt, axis=0, mode="interp")
     first = savgol_filter(p[:length], length, 3, deriv=2, delta=dt, axis=0, mode="interp")[:1]
-    return np.vstack([first, np.diff(velocity, axis=0) / dt])
+    return TimeSeries(np.vstack([first, np.diff(velocity, axis=0) / dt]), dt)
 
 
 def gripper_wrench(kinematics, contact: ContourContact, q, acceleration, *, gravity: float = 9.81) -> np.ndarray:

@@ -144,13 +144,17 @@ def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_
     ValueError
         ``dt`` not positive, ``period`` not a multiple of it, orders out of range.
     """
+    owner = "dt"
     if dt is None:
-        dt = carried_period(u) or carried_period(y)
-        if dt is None:
+        for name, series in (("u", u), ("y", y)):
+            if carried_period(series) is not None:
+                dt, owner = carried_period(series), f"the period of {name}"
+                break
+        else:
             raise ValueError("dt: expected the sample period (s) of u and y, got None (u and y carry no period)")
     dt = check_dt("dt", dt)
-    check_period("u", u, dt, owner="dt")
-    check_period("y", y, dt, owner="dt")
+    check_period("u", u, dt, owner=owner)
+    check_period("y", y, dt, owner=owner)
     u = as_signal("u", u)
     y = as_signal("y", y, n_joints=u.shape[1])
     if y.shape[0] != u.shape[0]:

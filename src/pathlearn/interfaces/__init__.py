@@ -1,6 +1,6 @@
 """How pathlearn reaches robots: the protocol, the run record, and (later) real-controller adapters."""
 
 from .robot import JointLimits, PositionControlledRobot, Run
-from .series import TimeSeries, period_of
+from .series import TimeSeries
 
-__all__ = ["JointLimits", "PositionControlledRobot", "Run", "TimeSeries", "period_of"]
+__all__ = ["JointLimits", "PositionControlledRobot", "Run", "TimeSeries"]

@@ -11,13 +11,17 @@ the model's instead of assuming one::
     >>> q[::2].dt is None, np.mean(q, axis=0).dt is None   # another grid or no time axis: dropped
     (True, True)
 
-The rule: an operation keeps ``dt`` only when its result is sampled on the same grid (element-
-wise arithmetic, contiguous row slices, column selections, copies, ``np.clip``, ``np.unwrap``
-and a few more). Every other operation (strided or fancy row indexing, reshapes, transposes,
-reductions, any other numpy function) returns a series with ``dt = None``, which public functions treat
-like a bare array: taken at the robot's or model's period. Combining two series of different
-periods elementwise raises :class:`pathlearn.PeriodError`. Resampling is explicit:
-:func:`pathlearn.paths.resample`.
+The rule: an operation keeps ``dt`` only when its result is provably sampled on the same grid:
+elementwise arithmetic and matrix products whose rows are the series' samples, contiguous
+forward row slices, column selections, copies, reductions along another axis than time
+(``q.sum(axis=1)``, ``np.linalg.norm(e, axis=1)``: one value per sample), ``np.clip``,
+``np.unwrap`` and a few more; and only when the result's axis 0 has the length of every series
+in the operation (broadcasting one sample over many rows drops it). Every other operation
+(strided, reversed or fancy row indexing, sorting along time, reshapes, transposes, reductions
+over time, any other numpy function) returns a series with ``dt = None``, which public
+functions treat like a bare array: taken at the robot's or model's period. Combining or
+assigning series of different periods raises :class:`pathlearn.PeriodError`. Resampling is
+explicit: :func:`pathlearn.paths.resample`.
 """
 
 from __future__ import annotations
@@ -26,8 +30,10 @@ import numpy as np
 
 from ..errors import PeriodError
 
-__all__ = ["TimeSeries", "period_of"]
+__all__ = ["TimeSeries"]
 
+#: numpy reductions that give one value per sample when reducing along another axis than 0.
+_REDUCTIONS = {np.sum, np.mean, np.std, np.var, np.min, np.max, np.amin, np.amax, np.prod, np.any, np.all, np.linalg.norm}
 #: numpy functions whose result lies on the input's sampling grid (time still along axis 0).
 _SAME_GRID = {
     np.copy,
@@ -75,6 +81,31 @@ def _common_period(values, what: str) -> float | None:
         a, b = sorted(periods)[:2]
         raise PeriodError(f"{what}: combines series sampled every {a} s and every {b} s; resample one first (pathlearn.paths.resample)")
     return periods.pop() if periods else None
+
+
+def _lengths(values) -> set:
+    """Lengths of axis 0 of the series among ``values`` that carry a period."""
+    out = set()
+    for v in values:
+        if isinstance(v, TimeSeries) and v.dt is not None and v.ndim >= 1:
+            out.add(v.shape[0])
+        elif isinstance(v, (tuple, list)):
+            out |= _lengths(v)
+    return out
+
+
+def _wrap(result, dt, lengths: set, out):
+    """``result`` as TimeSeries carrying ``dt`` if its axis 0 is that of every series in the
+    operation (``lengths``), else with ``dt = None``; scalars and the caller's ``out`` as they are."""
+    if out is not None:  # the caller's own arrays, written in place
+        return out[0] if isinstance(out, tuple) and len(out) == 1 else out
+    if isinstance(result, tuple):
+        return tuple(_wrap(r, dt, lengths, None) for r in result)
+    if not isinstance(result, np.ndarray) or result.ndim == 0:
+        return result
+    wrapped = result.view(TimeSeries)
+    wrapped.dt = dt if lengths == {result.shape[0]} else None
+    return wrapped
 
 
 def _keeps_grid(key, ndim: int) -> bool:
@@ -125,33 +156,59 @@ class TimeSeries(np.ndarray):
             kwargs["out"] = _plain(out)
         result = getattr(ufunc, method)(*_plain(inputs), **kwargs)
         if method in ("__call__", "accumulate"):
-            keep = True  # elementwise, or running along an axis: the grid stays
-        elif method == "reduce":
+            keep = True  # elementwise (matmul included), or running along an axis
+        elif method == "reduce":  # e.g. q.sum(axis=1): one value per sample, if axis 0 survives
             axis = kwargs.get("axis", 0)
             axes = axis if isinstance(axis, tuple) else (axis,)
-            keep = None not in axes and 0 not in axes and -self.ndim not in axes  # time axis survives
+            keep = None not in axes and not any(a in (0, -self.ndim) for a in axes)
         else:
             keep = False
-        ndim = max((x.ndim for x in inputs if isinstance(x, TimeSeries)), default=0)
-        return self._wrap(result, dt if keep else None, ndim, out)
+        return _wrap(result, dt if keep else None, _lengths(inputs), out)
 
     def __array_function__(self, func, types, args, kwargs):
-        dt = _common_period(args, f"numpy.{func.__name__}")
+        dt = _common_period(list(args) + list(kwargs.values()), f"numpy.{func.__name__}")
         result = func(*_plain(args), **{k: _plain(v) for k, v in kwargs.items()})
-        keep = func in _SAME_GRID
-        return self._wrap(result, dt if keep else None, self.ndim, kwargs.get("out"))
+        if func in _REDUCTIONS:  # one value per sample only along a given axis other than 0
+            axis = kwargs.get("axis")
+            axes = axis if isinstance(axis, tuple) else (axis,)
+            keep = axis is not None and not any(a in (0, -self.ndim) for a in axes)
+        else:
+            keep = func in _SAME_GRID and not (func is np.where and len(args) + len(kwargs) == 1)  # where(cond) gives indices
+        return _wrap(result, dt if keep else None, _lengths(list(args) + list(kwargs.values())), kwargs.get("out"))
 
-    @staticmethod
-    def _wrap(result, dt, ndim, out):
-        if out is not None:  # the caller's own arrays, written in place
-            return out[0] if isinstance(out, tuple) and len(out) == 1 else out
-        if isinstance(result, tuple):
-            return tuple(TimeSeries._wrap(r, dt, ndim, None) for r in result)
-        if not isinstance(result, np.ndarray) or result.ndim == 0:
-            return result
-        wrapped = result.view(TimeSeries)
-        wrapped.dt = dt if result.ndim == ndim else None
-        return wrapped
+    def __setitem__(self, key, value):
+        dt = _periods([value])
+        if self.dt is not None and dt and dt != {self.dt}:
+            raise PeriodError(f"setitem: assigns a series sampled every {dt.pop()} s into one sampled every {self.dt} s; resample it first")
+        super().__setitem__(key, value)
+
+    def _axis0_reordered(self, name, axis, *args, **kwargs):
+        """Run ``ndarray.name``; its result is off the grid when it works along axis 0."""
+        out = getattr(np.ndarray, name)(self, axis, *args, **kwargs)
+        along_time = axis is None or axis in (0, -self.ndim)
+        if isinstance(out, TimeSeries) and along_time:
+            out.dt = None
+        return out, along_time
+
+    def sort(self, axis=-1, kind=None, order=None):
+        _, along_time = self._axis0_reordered("sort", axis, kind, order)
+        if along_time:
+            self.dt = None  # sorted in place: the rows are no longer in time order
+
+    def partition(self, kth, axis=-1, kind="introselect", order=None):
+        along_time = axis is None or axis in (0, -self.ndim)
+        np.ndarray.partition(self, kth, axis, kind, order)
+        if along_time:
+            self.dt = None
+
+    def argsort(self, axis=-1, kind=None, order=None):
+        return self._axis0_reordered("argsort", axis, kind, order)[0]
+
+    def argpartition(self, kth, axis=-1, kind="introselect", order=None):
+        out = np.ndarray.argpartition(self, kth, axis, kind, order)
+        if isinstance(out, TimeSeries) and (axis is None or axis in (0, -self.ndim)):
+            out.dt = None
+        return out
 
     def _regridded(self, name, *args, **kwargs):
         out = getattr(np.ndarray, name)(self, *args, **kwargs)
@@ -198,8 +255,3 @@ class TimeSeries(np.ndarray):
 
     def __repr__(self) -> str:
         return f"{np.asarray(self)!r} at dt={self.dt} s".replace("array(", "TimeSeries(", 1)
-
-
-def period_of(value) -> float | None:
-    """The period (s) ``value`` carries: ``value.dt`` of a :class:`TimeSeries`, else None."""
-    return value.dt if isinstance(value, TimeSeries) else None
