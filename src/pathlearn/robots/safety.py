@@ -16,10 +16,11 @@ cycle):
   ``D(v) = dt * sum_k max(v - k d, 0)`` after the step at ``v`` (about ``v²/(2a) - v dt/2``), so a
   speed ``v`` toward a limit is allowed only if ``u + D(|v|)`` stays inside it. Every sent state
   can therefore still stop inside the limits, and braking at ``d`` per cycle is always allowed.
-- A finite proposal that is within all bounds is sent unchanged, bit for bit. Otherwise the
-  speed is clamped into the allowed interval, aiming at the proposal as a target that keeps its
-  latest speed (time-optimal approach without overshoot): a jump becomes a ramp at the
-  acceleration and speed limits that stops on the target.
+- A finite proposal that is within all bounds, while the last command sent was the last
+  proposal, is sent unchanged, bit for bit. Otherwise the speed is clamped into the allowed
+  interval, aiming at the proposal as a target that keeps its latest speed (time-optimal
+  approach, no overshoot on a target that stays): a jump becomes a ramp at the acceleration and
+  speed limits that stops on the target; the proposal is sent again once caught up with.
 - ``max_deviation`` from ``nominal``: the same stopping margin relative to the nominal, assuming
   the nominal keeps its latest speed. This is exact for a nominal at rest or at constant speed;
   a nominal that accelerates can leave the command behind (the command has no more acceleration
@@ -65,9 +66,11 @@ class Action(NamedTuple):
     joints : tuple of int, the joints concerned: those not sent as proposed (``"clamped"``), the
         non-finite ones (``"braking"`` for ``"non-finite"``), or all (missed, stopped).
     reasons : tuple of str, from ``"non-finite"``, ``"missed"``, ``"watchdog"``, ``"position"``,
-        ``"speed"``, ``"acceleration"``, ``"deviation"`` (the bound the proposal broke) and
-        ``"deviation-exceeded"`` (the sent command is farther than ``max_deviation`` from the
-        nominal, because the limits left no other choice).
+        ``"speed"``, ``"acceleration"``, ``"deviation"`` (the bounds the proposal broke, each
+        after the ones before it were applied), ``"deviation-exceeded"`` (the sent command is
+        farther than ``max_deviation`` from the nominal, because the limits left no other choice)
+        and ``"tracking"`` (the proposal is within the bounds, but the command is still catching
+        up with it after a clamp: sending it would overshoot).
     """
 
     kind: str
@@ -153,7 +156,8 @@ class SafetyState(NamedTuple):
     def moving(cls, config: SafetyConfig, q, speed) -> SafetyState:
         """At ``q`` ((n_joints,) rad) moving at ``speed`` ((n_joints,) rad/s, or a scalar): the
         previous command is ``q - speed * dt``. Raises ``LimitError`` unless the state is within
-        the position and speed limits and can still stop inside the position limits."""
+        the position and speed limits (both commands) and can still stop inside the position
+        limits."""
         n = config.n_joints
         q = as_vector("q", q, size=n, item="joint")
         v = as_vector("speed", speed, size=n, item="joint")
@@ -167,6 +171,9 @@ class SafetyState(NamedTuple):
             if not lo <= stop <= hi:
                 raise LimitError(f"speed: joint {j} at {q[j]:.6g} rad moving at {v[j]:.6g} rad/s cannot stop before the position limit (it would stop at {stop:.6g} rad)")
         previous = q - v * dt
+        for j, (lo, hi, *_) in enumerate(config._joints):
+            if not lo <= previous[j] <= hi:
+                raise LimitError(f"speed: joint {j} at {q[j]:.6g} rad moving at {v[j]:.6g} rad/s was at {previous[j]:.6g} rad one cycle before, outside the position limits [{lo:.6g}, {hi:.6g}] rad")
         return cls(tuple(q.tolist()), tuple(previous.tolist()))
 
     @property
@@ -317,41 +324,44 @@ def guard(config: SafetyConfig, state: SafetyState, proposed, nominal=None):
         step0 = p - pp
         v0 = step0 / dt
         vt = (xj - p) / dt
+        # on track: the last command sent was the last proposal (or there was none)
+        on_track = prev_target is None or prev_target[j] == p
         # fast path: the proposal within every bound, checked directly (no inversion)
-        ok = abs(vt) <= vmax and abs(vt - v0) <= d
+        ok = on_track and abs(vt) <= vmax and abs(vt - v0) <= d and lo <= xj <= hi
         if ok:
             ok = xj + _braking_distance(vt, d, dt) <= hi if vt >= 0 else xj - _braking_distance(-vt, d, dt) >= lo
-            ok = ok and lo <= xj <= hi
         if ok and nom is not None:
             w = (nom[j] - prev_nom[j]) / dt
             e = xj - nom[j]
             r = vt - w
             ok = abs(e) <= dev[j] and (e + _braking_distance(r, d, dt) <= dev[j] if r >= 0 else e - _braking_distance(-r, d, dt) >= -dev[j])
         if ok:
-            a = ((xj - p) - step0) / dt2
-            ok = abs(a) <= amax * (1 + _RATE_TOL) and abs((xj - p) / dt) <= vmax * (1 + _RATE_TOL)
+            ok = abs(((xj - p) - step0) / dt2) <= amax * (1 + _RATE_TOL) and abs((xj - p) / dt) <= vmax * (1 + _RATE_TOL)
         if ok:
             continue
-        if clamped is None:
-            out, clamped, reasons = list(x), [], set()
-        clamped.append(j)
         # the allowed speed interval: speed and acceleration (hard), position (hard, wins unless
-        # rounding left no room), deviation (soft: the hard interval wins)
+        # rounding left no room), deviation (soft: the hard interval wins); the reasons are the
+        # bounds the proposal's speed breaks, each after the ones before are applied
+        why = []
+        v1 = vt
+        if abs(v1) > vmax:
+            why.append("speed")
+            v1 = math.copysign(vmax, v1)
+        if abs(v1 - v0) > d:
+            why.append("acceleration")
+            v1 = min(max(v1, v0 - d), v0 + d)
         hl, hu = max(-vmax, v0 - d), min(vmax, v0 + d)
-        if not hl <= vt <= hu:
-            reasons.add("speed" if abs(vt) > vmax else "acceleration")
-            if abs(vt) > vmax and abs(vt - v0) > d:
-                reasons.add("acceleration")
         pl_, pu = -_stoppable_speed(p - lo, d, dt), _stoppable_speed(hi - p, d, dt)
-        if not pl_ <= vt <= pu:
-            reasons.add("position")
+        if not pl_ <= v1 <= pu:
+            why.append("position")
+            v1 = min(max(v1, pl_), pu)
         hl, hu = _intersect(hl, hu, pl_, pu)
         if nom is not None:
             w = (nom[j] - prev_nom[j]) / dt
             rel = p - prev_nom[j]
             sl, su = w - _stoppable_speed(dev[j] + rel, d, dt), w + _stoppable_speed(dev[j] - rel, d, dt)
-            if not sl <= vt <= su:
-                reasons.add("deviation")
+            if not sl <= v1 <= su:
+                why.append("deviation")
             hl, hu = _intersect(hl, hu, sl, su)
         # aim at the proposal as a target that keeps its latest speed, stopping on it
         if prev_target is None:
@@ -359,17 +369,24 @@ def guard(config: SafetyConfig, state: SafetyState, proposed, nominal=None):
         else:
             wx, gap = (xj - prev_target[j]) / dt, prev_target[j] - p
         aim = wx + math.copysign(_stoppable_speed(abs(gap), d, dt), gap)
-        v = min(max(aim, hl), hu)
-        uj = _fit(p + v * dt, p, step0, lo, hi, vmax, amax, dt, dt2)
-        out[j] = uj
+        if not why and hl <= vt <= hu and abs(vt - aim) <= 1e-6 * d:
+            uj = xj  # caught up with the proposal
+        else:
+            uj = p + min(max(aim, hl), hu) * dt
+        uj = _fit(uj, p, step0, lo, hi, vmax, amax, dt, dt2)
         if nom is not None and abs(uj - nom[j]) > dev[j] * (1 + _RATE_TOL) + 1e-12:
-            reasons.add("deviation-exceeded")
-        if not reasons:  # within the bounds but for rounding
-            reasons.add("acceleration")
+            why.append("deviation-exceeded")
+        if uj == xj:
+            continue
+        if clamped is None:
+            out, clamped, reasons = list(x), [], set()
+        out[j] = uj
+        clamped.append(j)
+        reasons.update(why or ("tracking",))
     if clamped is None:
         action = _PASS
     else:
-        order = ("position", "speed", "acceleration", "deviation", "deviation-exceeded")
+        order = ("speed", "acceleration", "position", "deviation", "deviation-exceeded", "tracking")
         action = Action("clamped", tuple(clamped), tuple(r for r in order if r in reasons))
     return _result(out, state, tuple(x), nom, 0, False, action)
 
