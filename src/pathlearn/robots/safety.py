@@ -169,11 +169,15 @@ class SafetyState(NamedTuple):
                 raise LimitError(f"speed: joint {j} is {v[j]:.6g} rad/s, above the limit {vmax:.6g} rad/s")
             stop = q[j] + math.copysign(_braking_distance(abs(v[j]), d, dt), v[j])
             if not lo <= stop <= hi:
-                raise LimitError(f"speed: joint {j} at {q[j]:.6g} rad moving at {v[j]:.6g} rad/s cannot stop before the position limit (it would stop at {stop:.6g} rad)")
+                raise LimitError(
+                    f"speed: joint {j} at {q[j]:.6g} rad moving at {v[j]:.6g} rad/s cannot stop before the position limit (it would stop at {stop:.6g} rad)"
+                )
         previous = q - v * dt
         for j, (lo, hi, *_) in enumerate(config._joints):
             if not lo <= previous[j] <= hi:
-                raise LimitError(f"speed: joint {j} at {q[j]:.6g} rad moving at {v[j]:.6g} rad/s was at {previous[j]:.6g} rad one cycle before, outside the position limits [{lo:.6g}, {hi:.6g}] rad")
+                raise LimitError(
+                    f"speed: joint {j} at {q[j]:.6g} rad moving at {v[j]:.6g} rad/s was at {previous[j]:.6g} rad one cycle before, outside the position limits [{lo:.6g}, {hi:.6g}] rad"
+                )
         return cls(tuple(q.tolist()), tuple(previous.tolist()))
 
     @property
@@ -318,6 +322,11 @@ def guard(config: SafetyConfig, state: SafetyState, proposed, nominal=None):
     dev = config._dev
     prev_target = state.target
     prev_nom = state.nominal if state.nominal is not None else nom
+    if (prev_target is None or prev_target == state.position) and _feasible(config, state, x, nom, prev_nom):
+        sent = tuple(x)
+        command = np.array(x)
+        command.setflags(write=False)
+        return command, SafetyState(sent, state.position, sent, nom, 0, False), _PASS
     out = x
     clamped = None
     for j, ((lo, hi, vmax, amax, d), p, pp, xj) in enumerate(zip(config._joints, state.position, state.previous, x)):
@@ -389,6 +398,41 @@ def guard(config: SafetyConfig, state: SafetyState, proposed, nominal=None):
         order = ("speed", "acceleration", "position", "deviation", "deviation-exceeded", "tracking")
         action = Action("clamped", tuple(clamped), tuple(r for r in order if r in reasons))
     return _result(out, state, tuple(x), nom, 0, False, action)
+
+
+def _feasible(config: SafetyConfig, state: SafetyState, x: list, nom, prev_nom) -> bool:
+    """Every joint of ``x`` within all bounds (the common case, without inverting anything)."""
+    dt = config.dt
+    dt2 = dt * dt
+    for (lo, hi, vmax, amax, d), p, pp, xj in zip(config._joints, state.position, state.previous, x):
+        step = xj - p
+        vt = step / dt
+        if not (lo <= xj <= hi and -vmax <= vt <= vmax and abs((step - (p - pp)) / dt2) <= amax):
+            return False
+        if vt >= 0.0:
+            m = int(vt / d)
+            if xj + dt * (m * vt - 0.5 * d * m * (m + 1)) > hi:
+                return False
+        else:
+            m = int(-vt / d)
+            if xj - dt * (-m * vt - 0.5 * d * m * (m + 1)) < lo:
+                return False
+    if nom is None:
+        return True
+    for (_, _, _, _, d), p, xj, nj, nj0, dj in zip(config._joints, state.position, x, nom, prev_nom, config._dev):
+        e = xj - nj
+        r = (xj - p) / dt - (nj - nj0) / dt
+        if not -dj <= e <= dj:
+            return False
+        if r >= 0.0:
+            m = int(r / d)
+            if e + dt * (m * r - 0.5 * d * m * (m + 1)) > dj:
+                return False
+        else:
+            m = int(-r / d)
+            if e - dt * (-m * r - 0.5 * d * m * (m + 1)) < -dj:
+                return False
+    return True
 
 
 def _intersect(hl: float, hu: float, sl: float, su: float) -> tuple[float, float]:
