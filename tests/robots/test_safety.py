@@ -21,6 +21,8 @@ def _run(config, state, proposals, nominals=None):
     sent = [state.previous, state.position]
     actions, states = [], []
     for k, x in enumerate(proposals):
+        if callable(x):  # a source that reacts to the state
+            x = proposals[k] = x(config, state)
         u, state, action = guard(config, state, x, None if nominals is None else nominals[k])
         sent.append(u)
         actions.append(action)
@@ -49,7 +51,7 @@ def _proposal_source(draw, n, lo, hi, length):
     """Any source: random values, NaN/inf, huge jumps, stalls (None runs), oscillations."""
     out = []
     while len(out) < length:
-        kind = draw(st.sampled_from(["random", "nonfinite", "jump", "stall", "oscillation", "hold"]))
+        kind = draw(st.sampled_from(["random", "nonfinite", "jump", "stall", "oscillation", "hold", "push"]))
         run = draw(st.integers(1, 40))
         if kind == "random":
             out += [np.array(draw(st.lists(st.floats(-10.0, 10.0), min_size=n, max_size=n))) for _ in range(run)]
@@ -65,9 +67,19 @@ def _proposal_source(draw, n, lo, hi, length):
             period = draw(st.integers(2, 30))
             centre = (lo + hi) / 2
             out += [centre + amp * np.sin(2 * np.pi * k / period + np.arange(n)) for k in range(run)]
+        elif kind == "push":  # the largest feasible acceleration toward a limit, every cycle
+            sign = np.array(draw(st.lists(st.sampled_from([-1.0, 1.0]), min_size=n, max_size=n)))
+            out += [lambda config, state, sign=sign: _push(config, state, sign)] * run
         else:
             out += [np.array(draw(st.lists(st.floats(-3.0, 3.0), min_size=n, max_size=n)))] * run
     return out[:length]
+
+
+def _push(config, state, sign):
+    p, pp = np.array(state.position), np.array(state.previous)
+    limits, dt = config.limits, config.dt
+    v = np.clip((p - pp) / dt + sign * 0.999 * limits.acceleration * dt, -limits.speed, limits.speed)
+    return np.clip(p + v * dt, limits.position_min, limits.position_max)
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
