@@ -219,6 +219,22 @@ def test_a_jump_becomes_a_ramp_at_the_speed_limit_that_stops_on_the_target():
     assert actions[-1].kind == "pass"
 
 
+def test_after_clamping_the_command_catches_up_and_follows_bit_for_bit_again():
+    limits = pl.JointLimits([-2.0], [2.0], [2.0], [10.0])
+    config = SafetyConfig(limits, DT)
+    t = np.arange(2000) * DT
+    x = np.where(t < 2, 0.5 * np.sin(np.pi * t), 0.0)  # starts at 1.57 rad/s: infeasible from rest
+    x[300] += 0.05  # a one-cycle spike
+    x = np.where(t >= 2.5, np.minimum(6.5 * (t - 2.5) ** 2, 1.0), x)  # 13 rad/s², 1.3 times the limit
+    sent, _, actions = _run(config, SafetyState.at_rest(config, [0.0]), list(x[1:, None]))
+    limits.check(sent, DT)
+    kinds = np.array([a.kind for a in actions])
+    assert np.all(kinds[:10] == "clamped") and kinds[300 - 1] == "clamped"
+    assert np.all(kinds[200:290] == "pass") and np.all(kinds[-1000:] == "pass")
+    np.testing.assert_array_equal(sent[-1000:, 0], x[-1000:])
+    assert any("tracking" in a.reasons for a in actions)
+
+
 def test_a_speed_toward_a_position_limit_is_reduced_to_what_can_still_stop():
     limits = pl.JointLimits([-1.0], [1.0], [2.0], [10.0])
     config = SafetyConfig(limits, 0.01)
