@@ -37,7 +37,7 @@ cycle):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
@@ -98,6 +98,8 @@ class SafetyConfig:
     dt: float
     max_deviation: np.ndarray | None = None
     watchdog_cycles: int = 10
+    _joints: tuple = field(init=False, repr=False, compare=False, default=())
+    _dev: tuple | None = field(init=False, repr=False, compare=False, default=None)
 
     def __post_init__(self):
         if not isinstance(self.limits, JointLimits):
@@ -295,15 +297,15 @@ def guard(config: SafetyConfig, state: SafetyState, proposed, nominal=None):
     n = config.n_joints
     if len(state.position) != n:
         raise ShapeError(f"state: expected a state of {n} joints, got {len(state.position)}")
-    nom = None
+    nom: tuple | None = None
     if nominal is not None:
         if config._dev is None:
             raise ValueError("nominal: given, but the config has no max_deviation")
-        nom = _floats("nominal", nominal, n)
-        if not all(map(math.isfinite, nom)):
-            j = next(j for j, x in enumerate(nom) if not math.isfinite(x))
-            raise NonFiniteError(f"nominal: joint {j} is {nom[j]} (expected a finite number)")
-        nom = tuple(nom)
+        values = _floats("nominal", nominal, n)
+        if not all(map(math.isfinite, values)):
+            j = next(j for j, v in enumerate(values) if not math.isfinite(v))
+            raise NonFiniteError(f"nominal: joint {j} is {values[j]} (expected a finite number)")
+        nom = tuple(values)
     if state.stopped:
         return _brake(config, state, state.missed, True, Action("stopped", tuple(range(n)), ("watchdog",)), nom)
     x = None if proposed is None else _floats("proposed", proposed, n)
@@ -319,9 +321,9 @@ def guard(config: SafetyConfig, state: SafetyState, proposed, nominal=None):
 
     dt = config.dt
     dt2 = dt**2
-    dev = config._dev
+    dev: tuple = config._dev or ()  # used only with a nominal
     prev_target = state.target
-    prev_nom = state.nominal if state.nominal is not None else nom
+    prev_nom: tuple = state.nominal if state.nominal is not None else (nom or ())
     if (prev_target is None or prev_target == state.position) and _feasible(config, state, x, nom, prev_nom):
         sent = tuple(x)
         command = np.array(x)
@@ -388,7 +390,7 @@ def guard(config: SafetyConfig, state: SafetyState, proposed, nominal=None):
         if uj == xj:
             continue
         if clamped is None:
-            out, clamped, reasons = list(x), [], set()
+            out, clamped, reasons = list(x), [], set[str]()
         out[j] = uj
         clamped.append(j)
         reasons.update(why or ("tracking",))
@@ -419,7 +421,7 @@ def _feasible(config: SafetyConfig, state: SafetyState, x: list, nom, prev_nom) 
                 return False
     if nom is None:
         return True
-    for (_, _, _, _, d), p, xj, nj, nj0, dj in zip(config._joints, state.position, x, nom, prev_nom, config._dev):
+    for (_, _, _, _, d), p, xj, nj, nj0, dj in zip(config._joints, state.position, x, nom, prev_nom, config._dev or ()):
         e = xj - nj
         r = (xj - p) / dt - (nj - nj0) / dt
         if not -dj <= e <= dj:
