@@ -60,10 +60,12 @@ class Action(NamedTuple):
 
     Attributes
     ----------
-    kind : ``"pass"`` (sent as proposed), ``"clamped"`` (changed to stay within the bounds),
+    kind : ``"pass"`` (sent as proposed; its reasons are empty, or ``"deviation-exceeded"`` when
+        the proposal was also all the limits allowed), ``"clamped"`` (changed to stay within the bounds),
         ``"braking"`` (no valid proposal: decelerating or holding at rest) or ``"stopped"`` (the
         watchdog tripped: braking or holding until :func:`rearm`; the adapter must raise).
-    joints : tuple of int, the joints concerned: those not sent as proposed (``"clamped"``), the
+    joints : tuple of int, the joints concerned: those not sent as proposed or beyond
+        ``max_deviation`` (``"clamped"``, ``"pass"``), the
         non-finite ones (``"braking"`` for ``"non-finite"``), or all (missed, stopped).
     reasons : tuple of str, from ``"non-finite"``, ``"missed"``, ``"watchdog"``, ``"position"``,
         ``"speed"``, ``"acceleration"``, ``"deviation"`` (the bounds the proposal broke, each
@@ -385,9 +387,10 @@ def guard(config: SafetyConfig, state: SafetyState, proposed, nominal=None):
         else:
             uj = p + min(max(aim, hl), hu) * dt
         uj = _fit(uj, p, step0, lo, hi, vmax, amax, dt, dt2)
-        if nom is not None and abs(uj - nom[j]) > dev[j] * (1 + _RATE_TOL) + 1e-12:
+        exceeded = nom is not None and abs(uj - nom[j]) > dev[j] * (1 + _RATE_TOL) + 1e-12
+        if exceeded:
             why.append("deviation-exceeded")
-        if uj == xj:
+        elif uj == xj:
             continue
         if clamped is None:
             out, clamped, reasons = list(x), [], set[str]()
@@ -398,7 +401,8 @@ def guard(config: SafetyConfig, state: SafetyState, proposed, nominal=None):
         action = _PASS
     else:
         order = ("speed", "acceleration", "position", "deviation", "deviation-exceeded", "tracking")
-        action = Action("clamped", tuple(clamped), tuple(r for r in order if r in reasons))
+        kind = "clamped" if any(out[j] != x[j] for j in clamped) else "pass"  # "pass": sent as proposed, but beyond max_deviation
+        action = Action(kind, tuple(clamped), tuple(r for r in order if r in reasons))
     return _result(out, state, tuple(x), nom, 0, False, action)
 
 
