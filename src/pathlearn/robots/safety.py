@@ -9,7 +9,11 @@ A pure function of (state, proposed command) -> (command to send, new state, wha
 The sent sequence always stays within the position, speed and acceleration limits by the
 arithmetic of :meth:`JointLimits.check` (speed = first difference / dt, acceleration = second
 difference / dt²), including the two commands before the first call (``state.previous``,
-``state.position``). Per joint, with ``d = acceleration * dt`` (the largest speed change per
+``state.position``; a state from :meth:`SafetyState.at_rest` or :meth:`SafetyState.moving`,
+which check it). Positions are kept within the limits exactly; speed and acceleration within
+``JointLimits.check``'s relative tolerance of 1e-9, used only by rounding and by the snap to
+rest when braking (at most 1e-10): a command whose rounding breaks a bound is moved back by a
+few ulps, checked with the same arithmetic as ``JointLimits.check``. Per joint, with ``d = acceleration * dt`` (the largest speed change per
 cycle):
 
 - Stopping margin, exact in discrete time: braking from speed ``v`` at ``d`` per cycle covers
@@ -27,7 +31,8 @@ cycle):
   than the nominal itself), and the position, speed and acceleration limits always win over the
   deviation bound. The action then says ``"deviation-exceeded"``.
 - ``None`` (a missed or late cycle) or a non-finite proposal: every joint brakes at ``d`` per
-  cycle to rest, then holds. After ``watchdog_cycles`` such cycles in a row the layer is
+  cycle to rest (straight to rest once the speed is within ``d (1 + 1e-10)``), then holds; the
+  nominal is not followed meanwhile, so the deviation bound may be exceeded afterwards. After ``watchdog_cycles`` such cycles in a row the layer is
   stopped: it brakes and holds whatever comes, until :func:`rearm` (only at rest).
 
 ``guard`` is plain float arithmetic over the joints, a few microseconds for six
@@ -282,7 +287,8 @@ def guard(config: SafetyConfig, state: SafetyState, proposed, nominal=None):
         previous call
     proposed : (n_joints,) rad, or None when no command came this cycle (missed or late); NaN or
         inf brakes like None
-    nominal : (n_joints,) rad or None, the nominal path now, finite (needs ``max_deviation``)
+    nominal : (n_joints,) rad or None, the nominal path now, finite (needs ``max_deviation``);
+        None: no deviation bound this cycle (and the next nominal is taken as starting at rest)
 
     Returns
     -------
