@@ -42,6 +42,7 @@ def main(cycles: int = 20_000) -> None:
     cases = {
         "pass (feasible proposal)": (plain, list(path[1:]), None),
         "clamped (0.5 rad steps)": (plain, jumps, None),
+        "clamped every cycle (target +3 rad)": (plain, [robot.home + 3.0] * cycles, None),
         "braking / hold (missed)": (SafetyConfig(limits, dt, watchdog_cycles=10**9), [None] * cycles, None),
         "pass with nominal, max_deviation": (bounded, list(path[1:] + 0.01 * np.sin(3 * t[1:, None])), list(path[1:])),
     }
@@ -49,7 +50,7 @@ def main(cycles: int = 20_000) -> None:
     for label, (config, proposals, nominals) in cases.items():
         _per_call(config, start, proposals[:1000], None if nominals is None else nominals[:1000], repeats=1)  # warm-up
         times = _per_call(config, start, proposals, nominals) * 1e6
-        print(f"  {label:34s} median {np.median(times):6.2f}  p99 {np.percentile(times, 99):6.2f}  max {times.max():7.1f}")
+        print(f"  {label:37s} median {np.median(times):6.2f}  p99 {np.percentile(times, 99):6.2f}  max {times.max():7.1f}")
 
 
 if __name__ == "__main__":
