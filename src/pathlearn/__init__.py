@@ -15,7 +15,7 @@ from .interfaces import JointLimits, PositionControlledRobot, Run, TimeSeries
 
 __version__ = "0.1.0"
 
-_SUBMODULES = {"sim", "paths", "metrics", "kinematics", "reports", "contact", "identification", "learning", "feedforward"}
+_SUBMODULES = {"sim", "paths", "metrics", "kinematics", "reports", "contact", "identification", "learning", "feedforward", "robots"}
 _LAZY = {
     "training_motion": "identification",
     "identify": "identification",
