@@ -652,12 +652,17 @@ def reference_rows_into(step, servo, row, phase):
 
 
 @njit(cache=True, error_model="numpy")
-def reference_into(commands, row, phase, s, S, reference):
+def reference_into(commands, first, start, row, phase, s, S, reference):
     """Servo reference (n,) rad, link side, ``s`` servo periods after the command cycle of ``row``, ``phase``.
 
     The commands (row ``k`` sent at ``k * S * h``, ``S`` servo periods per command cycle) linearly
     interpolated at ``(step - delay) * h``, ``row`` and ``phase`` as :func:`reference_rows_into`
-    gives them for the cycle's first period, ``step - s``; ``commands[0]`` before the first row.
+    gives them for the cycle's first period, ``step - s``; ``start`` (n,) rad (the start pose,
+    ``commands[0]`` for :func:`simulate`) before the first row. Command row ``a`` is held in
+    ``commands[a - first]``: :func:`simulate` passes all the commands (``first = 0``), a stepper
+    a window of the last rows. During command cycle ``k`` (``step = k * S``) the rows read are at
+    most ``k`` (``delay >= S``: the fine interpolation runs one cycle behind) and at least
+    ``k - ceil(delay / S)``.
     """
     for j in range(reference.shape[0]):
         a = row[j]
@@ -665,11 +670,12 @@ def reference_into(commands, row, phase, s, S, reference):
         if r >= S:
             a += 1
             r -= S
-        if a < 0 or (a == 0 and r == 0):
-            reference[j] = commands[0, j]
+        if a < 0:
+            reference[j] = start[j]
         else:
             frac = r / S
-            reference[j] = commands[a, j] + frac * (commands[a + 1, j] - commands[a, j])
+            lo = commands[a - first, j]
+            reference[j] = lo + frac * (commands[a + 1 - first, j] - lo)
 
 
 # ---------------------------------------------------------------------------- servo cascade
@@ -932,6 +938,155 @@ def equilibrium(chain, drives, servo, contact, u0):
     return q, motor[:ne].copy(), hold
 
 
+class State(NamedTuple):
+    """What the simulated robot carries from one command cycle to the next (all updated in place).
+
+    q, v : (n,) rad, rad/s, link angles and speeds
+    theta, omega : (n_elastic,) rad, rad/s, motor angles and speeds of the elastic axes
+    integral : (n,) rad, speed-loop integrals
+    current : (n, 2) A, A/s, current (and its rate) of each current loop
+    sensor : SensorScratch, the gripper's velocity at the previous sample (for the wrench)
+    """
+
+    q: np.ndarray
+    v: np.ndarray
+    theta: np.ndarray
+    omega: np.ndarray
+    integral: np.ndarray
+    current: np.ndarray
+    sensor: SensorScratch
+
+
+class Work(NamedTuple):
+    """Scratch arrays of one servo period (overwritten, no state). See :func:`cycle_into`."""
+
+    reference: np.ndarray
+    row: np.ndarray
+    phase: np.ndarray
+    motor_angle: np.ndarray
+    motor_speed: np.ndarray
+    motor_torque: np.ndarray
+    spring: np.ndarray
+    kin: Workspace
+    M: np.ndarray
+    L: np.ndarray
+    zero: np.ndarray
+    acceleration: np.ndarray
+    v_new: np.ndarray
+    W: np.ndarray
+    impulse: np.ndarray
+    tau_contact: np.ndarray
+    contact: ContactScratch
+
+
+@njit(cache=True, error_model="numpy")
+def new_state(servo, q0, theta0, hold):
+    """A :class:`State` at rest in the equilibrium ``q0, theta0, hold`` (from :func:`equilibrium`); copies them."""
+    n = q0.shape[0]
+    ne = theta0.shape[0]
+    current = np.zeros((n, 2))  # current (A) and its rate (A/s) of each current loop
+    current[:, 0] = hold
+    return State(
+        q=q0.copy(),
+        v=np.zeros(n),
+        theta=theta0.copy(),
+        omega=np.zeros(ne),
+        integral=servo.integral_time * hold / servo.ks,  # holding the load
+        current=current,
+        sensor=new_sensor_scratch(),
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def new_work(n, ne):
+    """Allocate a :class:`Work` for ``n`` axes, the first ``ne`` elastic."""
+    return Work(
+        reference=np.empty(n),  # rad, link side
+        row=np.empty(n, dtype=np.int64),  # where the reference falls in the commands (reference_rows_into)
+        phase=np.empty(n, dtype=np.int64),
+        motor_angle=np.empty(n),  # rad, rad/s: what the servo feeds back
+        motor_speed=np.empty(n),
+        motor_torque=np.empty(n),  # N m, mean over the period
+        spring=np.empty(ne),  # N m, gear torques (motor side)
+        kin=new_workspace(n),
+        M=np.empty((n, n)),  # mass matrix and its Cholesky factor
+        L=np.empty((n, n)),
+        zero=np.zeros(n),
+        acceleration=np.empty(n),  # N m, bias C v + g, then tau - C v - g, then solved: rad/s²
+        v_new=np.empty(n),  # rad/s, link speeds at the end of the period
+        W=np.empty((n - ne, n)),  # columns of M^-1 of the rigid axes
+        impulse=np.zeros(n - ne),  # N m s, their friction impulses
+        tau_contact=np.zeros(n),
+        contact=new_contact_scratch(),
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def sample_state_into(chain, drives, servo, contact, state, work, first, noise, measured, true, wrench):
+    """Record the sample at the current instant: encoders ``measured`` and links ``true`` (n,) rad
+    (:func:`sample_into`, with ``noise`` (n,) rad) and, with an active contact, the wrist sensor's
+    ``wrench`` (6,) (:func:`sensor_wrench_into`; ``first``: the first sample, at rest)."""
+    sample_into(drives, servo, state.q, state.theta, noise, measured, true)
+    if contact.active:
+        sensor_wrench_into(chain, contact, state.q, state.v, first, servo.substeps * servo.h, work.kin, work.tau_contact, work.contact, state.sensor, wrench)
+
+
+@njit(cache=True, error_model="numpy")
+def cycle_into(chain, drives, servo, contact, commands, first, start, k, state, work):
+    """Advance ``state`` (:class:`State`) through command cycle ``k``, from ``t_k`` to ``t_{k+1}``.
+
+    ``servo.substeps`` servo periods of ``servo.h`` s. Command row ``a`` is ``commands[a - first]``;
+    the rows read are ``k - ceil(delay / substeps)`` to ``k`` (:func:`reference_into`), ``start``
+    (n,) rad before row 0. ``work`` (:class:`Work`) is scratch. The one implementation of a command
+    cycle: :func:`simulate` loops over it, a stepper calls it once per command.
+    """
+    n = state.q.shape[0]
+    h = servo.h
+    q, v, theta, omega = state.q, state.v, state.theta, state.omega
+    integral, current = state.integral, state.current
+    reference, row, phase = work.reference, work.row, work.phase
+    motor_angle, motor_speed, motor_torque, spring = work.motor_angle, work.motor_speed, work.motor_torque, work.spring
+    kin, M, L, zero, acceleration, v_new = work.kin, work.M, work.L, work.zero, work.acceleration, work.v_new
+    W, impulse, tau_contact, contact_work = work.W, work.impulse, work.tau_contact, work.contact
+    reference_rows_into(k * servo.substeps, servo, row, phase)
+    for s in range(servo.substeps):
+        # the servo acts on the state at the period's start; then links and motors follow by
+        # semi-implicit (symplectic) Euler, friction as implicit velocity projections
+        reference_into(commands, first, start, row, phase, s, servo.substeps, reference)
+        motor_feedback_into(drives, q, v, theta, omega, motor_angle, motor_speed)
+        servo_into(servo, drives, reference, motor_angle, motor_speed, integral, current, motor_torque)
+        gear_torques_into(drives, q, v, theta, omega, spring)
+        kinematics_into(chain, q, kin)
+        mass_matrix_into(chain, kin, M)
+        inverse_dynamics_into(chain, kin, v, zero, acceleration)
+        drive_torques_into(drives, v, spring, motor_torque, acceleration, acceleration)
+        if contact.active:
+            contact_torques_into(contact, kin, v, tau_contact, contact_work)
+            for j in range(n):
+                acceleration[j] += tau_contact[j]
+        cholesky_into(M, L)
+        cholesky_solve_into(L, acceleration, acceleration)
+        for j in range(n):
+            v_new[j] = v[j] + h * acceleration[j]
+        rigid_friction_into(drives.rv0, drives.peak, L, v_new, W, impulse, h)
+        motors_step(drives, theta, omega, motor_torque, spring, h)
+        for j in range(n):
+            v[j] = v_new[j]
+            q[j] += h * v[j]
+
+
+@njit(cache=True, error_model="numpy")
+def step(chain, drives, servo, contact, window, first, start, k, state, work, noise, measured, true, wrench):
+    """One command cycle of a stepper: :func:`cycle_into` for cycle ``k``, then the sample at ``t_{k+1}``.
+
+    ``window`` holds command rows ``first ..`` (at least down to ``k - ceil(delay / substeps)``
+    and up to ``k``); ``noise`` (n,) rad is the measurement noise of sample ``k + 1``;
+    ``measured``, ``true`` (n,), ``wrench`` (6,) are overwritten with it.
+    """
+    cycle_into(chain, drives, servo, contact, window, first, start, k, state, work)
+    sample_state_into(chain, drives, servo, contact, state, work, False, noise, measured, true, wrench)
+
+
 @njit(cache=True, error_model="numpy")
 def simulate(chain, drives, servo, contact, commands, noise, q0, theta0, hold):
     """Execute joint position commands from rest in the equilibrium ``q0, theta0, hold``.
@@ -958,69 +1113,21 @@ def simulate(chain, drives, servo, contact, commands, noise, q0, theta0, hold):
         gripper's mean acceleration over the command cycle ending at ``t_k`` (0 at ``t_0``, at
         rest): the measuring element averages the inertial load over a cycle, which hides the
         current loops' ripple of single servo periods.
+
+    Per command cycle ``k`` the sample at ``t_k`` (:func:`sample_state_into`), then the cycle
+    (:func:`cycle_into`); a stepper runs the same two kernels one cycle per call (:func:`step`).
     """
     N, n = commands.shape
     ne = drives.stiffness.shape[0]
-    h = servo.h
-    # the state, at rest in the equilibrium
-    q = q0.copy()  # link angles (rad) and speeds (rad/s)
-    v = np.zeros(n)
-    theta = theta0.copy()  # motor angles (rad) and speeds (rad/s) of the elastic axes
-    omega = np.zeros(ne)
-    integral = servo.integral_time * hold / servo.ks  # speed-loop integrals (rad), holding the load
-    current = np.zeros((n, 2))  # current (A) and its rate (A/s) of each current loop
-    current[:, 0] = hold
-    # one array per quantity of a servo period
-    reference = np.empty(n)  # rad, link side
-    row = np.empty(n, dtype=np.int64)  # where the reference falls in the commands (reference_rows_into)
-    phase = np.empty(n, dtype=np.int64)
-    motor_angle = np.empty(n)  # rad, rad/s: what the servo feeds back
-    motor_speed = np.empty(n)
-    motor_torque = np.empty(n)  # N m, mean over the period
-    spring = np.empty(ne)  # N m, gear torques (motor side)
-    kin = new_workspace(n)
-    M = np.empty((n, n))  # mass matrix and its Cholesky factor
-    L = np.empty((n, n))
-    zero = np.zeros(n)
-    acceleration = np.empty(n)  # N m, bias C v + g, then tau - C v - g, then solved: rad/s²
-    v_new = np.empty(n)  # rad/s, link speeds at the end of the period
-    W = np.empty((n - ne, n))  # columns of M^-1 of the rigid axes
-    impulse = np.zeros(n - ne)  # N m s, their friction impulses
-    tau_contact = np.zeros(n)
-    contact_work = new_contact_scratch()
-    sensor_work = new_sensor_scratch()
+    state = new_state(servo, q0, theta0, hold)  # at rest in the equilibrium
+    work = new_work(n, ne)
+    start = commands[0]
     measured = np.empty((N, n))
     true = np.empty((N, n))
     wrench = np.zeros((N, 6))
     for k in range(N):
-        sample_into(drives, servo, q, theta, noise[k], measured[k], true[k])
-        if contact.active:
-            sensor_wrench_into(chain, contact, q, v, k == 0, servo.substeps * h, kin, tau_contact, contact_work, sensor_work, wrench[k])
+        sample_state_into(chain, drives, servo, contact, state, work, k == 0, noise[k], measured[k], true[k], wrench[k])
         if k == N - 1:
             break
-        reference_rows_into(k * servo.substeps, servo, row, phase)
-        for s in range(servo.substeps):
-            # the servo acts on the state at the period's start; then links and motors follow by
-            # semi-implicit (symplectic) Euler, friction as implicit velocity projections
-            reference_into(commands, row, phase, s, servo.substeps, reference)
-            motor_feedback_into(drives, q, v, theta, omega, motor_angle, motor_speed)
-            servo_into(servo, drives, reference, motor_angle, motor_speed, integral, current, motor_torque)
-            gear_torques_into(drives, q, v, theta, omega, spring)
-            kinematics_into(chain, q, kin)
-            mass_matrix_into(chain, kin, M)
-            inverse_dynamics_into(chain, kin, v, zero, acceleration)
-            drive_torques_into(drives, v, spring, motor_torque, acceleration, acceleration)
-            if contact.active:
-                contact_torques_into(contact, kin, v, tau_contact, contact_work)
-                for j in range(n):
-                    acceleration[j] += tau_contact[j]
-            cholesky_into(M, L)
-            cholesky_solve_into(L, acceleration, acceleration)
-            for j in range(n):
-                v_new[j] = v[j] + h * acceleration[j]
-            rigid_friction_into(drives.rv0, drives.peak, L, v_new, W, impulse, h)
-            motors_step(drives, theta, omega, motor_torque, spring, h)
-            for j in range(n):
-                v[j] = v_new[j]
-                q[j] += h * v[j]
+        cycle_into(chain, drives, servo, contact, commands, 0, start, k, state, work)
     return measured, true, wrench
