@@ -44,10 +44,10 @@ from .._validation import as_vector, readonly
 from ..errors import LimitError
 from ..interfaces import JointLimits, Run
 from ..kinematics import DEFAULT_TOOL_OFFSET, MANUTEC_R3_HOME, Kinematics
-from ._kernel import Chain, Contact, Drives, Servo, equilibrium, no_contact, simulate
+from ._kernel import Chain, Contact, Drives, Servo, equilibrium, new_state, new_work, no_contact, sample_state_into, simulate, step
 from .parameters import ManutecR3Parameters
 
-__all__ = ["ManutecR3"]
+__all__ = ["ManutecR3", "ManutecR3Stepper"]
 
 
 class ManutecR3:
@@ -207,14 +207,7 @@ class ManutecR3:
         """
         # C order whatever the caller's layout: one compiled signature of each kernel
         u = self.limits.check(commands, self.dt, name="commands", owner="robot.dt")  # C order (the validator makes it)
-        q0, theta0, hold = equilibrium(self._chain, self._drives, self._servo, self._contact, u[0])
-        over = np.abs(hold) > self._drives.current_limit
-        if over.any():
-            j = int(np.argmax(over))
-            raise LimitError(
-                f"commands: sample 0 needs a holding current of {abs(hold[j]):.4g} A on joint {j}, "
-                f"above its limit {self._drives.current_limit[j]:.4g} A (payload {self.parameters.payload_mass:g} kg)"
-            )
+        q0, theta0, hold = self._equilibrium(u[0], "commands: sample 0")
         noise = self._rng.standard_normal(u.shape) * self.parameters.noise
         measured, true, wrench = simulate(self._chain, self._drives, self._servo, self._contact, u, noise, q0, theta0, hold)
         if self.contact is None:
@@ -223,6 +216,192 @@ class ManutecR3:
         if sensor.force_noise > 0 or sensor.torque_noise > 0:
             wrench += self._rng.standard_normal(wrench.shape) * np.repeat([sensor.force_noise, sensor.torque_noise], 3)
         return Run(dt=self.dt, command=u, measured=measured, true=true, wrench=wrench)
+
+    def stepper(self, q0) -> ManutecR3Stepper:
+        """Start a run to be driven one command cycle at a time (for simulated real-time interfaces).
+
+        The robot starts at rest in static equilibrium at ``q0``, as :meth:`execute` does at
+        ``commands[0]``. See :class:`ManutecR3Stepper`.
+
+        Parameters
+        ----------
+        q0 : (6,) rad, the start pose, inside the position limits. Not modified.
+
+        Raises
+        ------
+        ShapeError, NonFiniteError, LimitError
+            As :meth:`execute` for ``commands[0]`` (position limits, holding current).
+        """
+        return ManutecR3Stepper(self, q0)
+
+    def _equilibrium(self, u0: np.ndarray, what: str):
+        """The kernel's start at rest at ``u0`` (6,); refuses a load the motors cannot hold."""
+        q0, theta0, hold = equilibrium(self._chain, self._drives, self._servo, self._contact, u0)
+        over = np.abs(hold) > self._drives.current_limit
+        if over.any():
+            j = int(np.argmax(over))
+            raise LimitError(
+                f"{what} needs a holding current of {abs(hold[j]):.4g} A on joint {j}, "
+                f"above its limit {self._drives.current_limit[j]:.4g} A (payload {self.parameters.payload_mass:g} kg)"
+            )
+        return q0, theta0, hold
+
+
+class ManutecR3Stepper:
+    """A run of a :class:`ManutecR3` driven one command cycle at a time; from :meth:`ManutecR3.stepper`.
+
+    The same physics as :meth:`ManutecR3.execute`, one call of the same compiled command-cycle
+    kernel per command (:func:`._kernel.step`, which :func:`._kernel.simulate` loops over).
+    Convention: the stepper starts at ``t_0 = 0`` at rest in equilibrium at ``q0`` with
+    :attr:`measured` and :attr:`true` the samples at ``t_0``; :meth:`step` with command row ``k``
+    (the ``k``-th call, ``k = 0, 1, ...``) simulates the command cycle from ``t_k`` to
+    ``t_{k+1} = (k + 1) dt`` and returns the encoders at ``t_{k+1}``. Stepping ``u[0] .. u[N-2]``
+    from ``q0 = u[0]`` reproduces ``robot.execute(u)`` bit for bit: the samples after ``k`` steps
+    are its row ``k`` (``u[N-1]``, sent at the last sample, moves nothing in either).
+
+    The servo reference is the commands interpolated at ``t - dead_time - dt`` (the fine
+    interpolation runs one command cycle behind): during cycle ``k`` it moves from
+    ``u[k - d - 1]`` towards ``u[k - d]`` (``d = dead_time / dt`` cycles, when whole), so a
+    command is never needed before it is sent and the stepper keeps only the last
+    ``ceil((dead_time + dt) / 1 ms / substeps) + 1`` commands. Before ``u[0]`` the reference is
+    ``q0`` (``u[0]`` itself in :meth:`~ManutecR3.execute`).
+
+    Limits: each command is checked before anything is simulated, as ``robot.limits.check``
+    checks a series: its position, its speed from the previous command and its acceleration
+    (second difference) from the two previous ones; the first command's speed is taken from
+    ``q0`` (zero for ``u[0] = q0``, so stepping accepts exactly the series ``execute`` accepts).
+    A refused command raises :class:`~pathlearn.errors.LimitError` naming the cycle and the joint
+    and leaves the stepper as it was.
+
+    Noise: at :meth:`ManutecR3.stepper` the stepper takes over the robot's noise generator (the
+    robot continues with a fresh child generator), so a stepper on a new robot draws the same
+    measurement noise as :meth:`~ManutecR3.execute` on a new robot of the same seed, and two
+    steppers of one robot are independent whatever the order of their steps. The wrist sensor's
+    own noise (``sensor.force_noise``, ``torque_noise``) is drawn per sample after the encoders'
+    (``execute`` draws it after the whole run): with it the wrench is not execute's bit for bit.
+
+    Attributes
+    ----------
+    robot : ManutecR3
+    dt : float s, the command period
+    cycle : int, the number of commands stepped so far (the next command is row ``cycle``)
+    time : float s, ``cycle * dt``
+    """
+
+    def __init__(self, robot: ManutecR3, q0):
+        start = as_vector("q0", q0, size=robot.n_joints, item="joint")
+        robot.limits.check(start[None], robot.dt, name="q0", owner="robot.dt")
+        model = (robot._chain, robot._drives, robot._servo, robot._contact)
+        q, theta, hold = robot._equilibrium(start, "q0")
+        self.robot = robot
+        self.dt = robot.dt
+        self._model = model
+        self._start = start
+        self._noise_std = robot.parameters.noise
+        sensor = None if robot.contact is None else robot.contact.sensor
+        self._wrench_std = None if sensor is None or not (sensor.force_noise > 0 or sensor.torque_noise > 0) else np.repeat([sensor.force_noise, sensor.torque_noise], 3)
+        self._rng = robot._rng
+        robot._rng = robot._rng.spawn(1)[0]
+        servo = robot._servo
+        self._state = new_state(servo, q, theta, hold)
+        self._work = new_work(robot.n_joints, robot._drives.stiffness.shape[0])
+        rows = int(np.ceil(np.max(servo.delay) / servo.substeps)) + 1  # command rows a cycle reads
+        self._window = np.empty((rows, robot.n_joints))
+        self._first = 0  # the command row held in _window[0]
+        self._previous = [start]  # the last two commands (q0 before the first)
+        self._measured = np.empty(robot.n_joints)
+        self._true = np.empty(robot.n_joints)
+        self._wrench = np.zeros(6)
+        self.cycle = 0
+        noise = self._rng.standard_normal(robot.n_joints) * self._noise_std
+        sample_state_into(*model, self._state, self._work, True, noise, self._measured, self._true, self._wrench)
+        self._add_wrench_noise()
+
+    def __repr__(self) -> str:
+        return f"ManutecR3Stepper(cycle={self.cycle}, time={self.time:g} s, dt={1e3 * self.dt:g} ms)"
+
+    @property
+    def time(self) -> float:
+        """s, the instant of the current samples, ``cycle * dt``."""
+        return self.cycle * self.dt
+
+    @property
+    def measured(self) -> np.ndarray:
+        """(6,) rad, the encoders (divided by the gear ratios) at :attr:`time`, a copy."""
+        return self._measured.copy()
+
+    @property
+    def true(self) -> np.ndarray:
+        """(6,) rad, the link angles at :attr:`time`, a copy."""
+        return self._true.copy()
+
+    @property
+    def wrench(self) -> np.ndarray | None:
+        """(6,) N, N m, what the wrist sensor reads at :attr:`time` (as ``Run.wrench``), a copy; ``None`` without contact."""
+        return None if self.robot.contact is None else self._wrench.copy()
+
+    def step(self, command) -> np.ndarray:
+        """Send the next command row and advance one command cycle.
+
+        Parameters
+        ----------
+        command : (6,) rad, command row :attr:`cycle`, sent at :attr:`time`. Not modified.
+
+        Returns
+        -------
+        (6,) rad, the encoders at the end of the cycle (the new :attr:`time`), a copy.
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            A command of the wrong shape or with NaN/inf, naming the joint.
+        LimitError
+            A position, speed or acceleration outside the limits, naming the cycle and the joint;
+            nothing is simulated and the stepper is unchanged.
+        """
+        k = self.cycle
+        u = as_vector(f"command (cycle {k})", command, size=self.robot.n_joints, item="joint")
+        self._check(k, u)
+        window = self._window
+        rows = window.shape[0]
+        if k < rows:
+            window[k] = u
+        else:
+            window[:-1] = window[1:]
+            window[-1] = u
+            self._first = k - rows + 1
+        self._previous = [self._previous[-1], u] if k > 0 else [u]
+        noise = self._rng.standard_normal(u.shape[0]) * self._noise_std
+        step(*self._model, window, self._first, self._start, k, self._state, self._work, noise, self._measured, self._true, self._wrench)
+        self._add_wrench_noise()
+        self.cycle = k + 1
+        return self._measured.copy()
+
+    def _check(self, k: int, u: np.ndarray) -> None:
+        """Refuse command ``k`` (6,) outside the limits, with ``JointLimits.check``'s arithmetic."""
+        limits = self.robot.limits
+        tol = 1e-9
+        for bound, sign, word in ((limits.position_min, -1.0, "below position_min"), (limits.position_max, 1.0, "above position_max")):
+            bad = sign * (u - bound) > tol
+            if bad.any():
+                j = int(np.argmax(bad))
+                raise LimitError(f"command (cycle {k}): joint {j} is {u[j]:.6g} rad, {word} {bound[j]:.6g} rad")
+        dt = self.dt
+        previous = self._previous
+        speed = (u - previous[-1]) / dt
+        rates = [(1, speed, limits.speed, "rad/s", "speed")]
+        if k >= 2:
+            rates.append((2, ((u - previous[-1]) - (previous[-1] - previous[-2])) / dt**2, limits.acceleration, "rad/s²", "acceleration"))
+        for order, rate, limit, unit, word in rates:
+            over = np.abs(rate) > limit * (1 + 1e-9)
+            if over.any():
+                j = int(np.argmax(over))
+                since = "the start pose q0" if k == 0 else f"cycle {k - order}"
+                raise LimitError(f"command (cycle {k}): the {word} from {since} to cycle {k} on joint {j} is {abs(rate[j]):.6g} {unit}, above the limit {limit[j]:.6g} {unit}")
+
+    def _add_wrench_noise(self) -> None:
+        if self._wrench_std is not None:
+            self._wrench += self._rng.standard_normal(6) * self._wrench_std
 
 
 def numeric_model(p: ManutecR3Parameters) -> tuple[Chain, Drives, Servo]:
