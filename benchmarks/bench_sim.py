@@ -1,5 +1,6 @@
 """Real-time factor of the simulated Manutec r3: a 10 s six-axis run after JIT warm-up, and a
-contour-tracking circle with and without the contact.
+contour-tracking circle with and without the contact, and the cost of one ``stepper.step()``
+(a 4 ms command cycle, the interface of simulated real-time controllers).
 
 The kernels are compiled with ``cache=True``: the first call on a machine compiles and writes
 the cache, later processes load it. The warm-up time printed below is that first call (cache
@@ -54,6 +55,18 @@ def main(duration: float = 10.0, repeats: int = 5) -> None:
         print(
             f"{span:.2f} s contour tracking at 100 mm/s {label}: best {best * 1e3:.1f} ms, real-time factor {span / best:.0f}x ({best / steps * 1e6:.2f} us per servo step)"
         )
+
+    # one command cycle at a time: the median wall time of step() at 4 ms (4 servo periods)
+    fast = pl.sim.ManutecR3(dt=0.004)
+    u = fast.home + 0.3 * np.sin(2 * np.pi * 0.3 * np.arange(2501)[:, None] * fast.dt + phase) * (1 - np.cos(2 * np.pi * np.arange(2501)[:, None] / 2500)) / 2
+    fast.stepper(u[0]).step(u[0])  # warm-up
+    stepper = fast.stepper(u[0])
+    cost = np.empty(len(u) - 1)
+    for k in range(len(u) - 1):
+        start = time.perf_counter()
+        stepper.step(u[k])
+        cost[k] = time.perf_counter() - start
+    print(f"stepper.step() at dt = 4 ms: median {np.median(cost) * 1e6:.1f} us, 99th percentile {np.percentile(cost, 99) * 1e6:.1f} us per 4 ms cycle")
 
 
 if __name__ == "__main__":
