@@ -958,7 +958,7 @@ class State(NamedTuple):
 
 
 class Work(NamedTuple):
-    """Scratch arrays of one servo period (overwritten, no state). See :func:`cycle_into`."""
+    """Scratch arrays of one servo period (overwritten, no state). See :func:`run_cycles`."""
 
     reference: np.ndarray
     row: np.ndarray
@@ -1032,59 +1032,81 @@ def sample_state_into(chain, drives, servo, contact, state, work, first, noise, 
 
 
 @njit(cache=True, error_model="numpy")
-def cycle_into(chain, drives, servo, contact, commands, first, start, k, state, work):
-    """Advance ``state`` (:class:`State`) through command cycle ``k``, from ``t_k`` to ``t_{k+1}``.
+def run_cycles(chain, drives, servo, contact, commands, first, start, k0, k1, state, work, noise, measured, true, wrench):
+    """Advance ``state`` (:class:`State`) through command cycles ``k0 .. k1 - 1``, each from ``t_k``
+    to ``t_{k+1}`` followed by the sample at ``t_{k+1}`` into row ``k - k0`` of ``measured``,
+    ``true`` (n,) rad and ``wrench`` (6,) (noise from row ``k - k0`` of ``noise``).
 
-    ``servo.substeps`` servo periods of ``servo.h`` s. Command row ``a`` is ``commands[a - first]``;
-    the rows read are ``k - ceil(delay / substeps)`` to ``k`` (:func:`reference_into`), ``start``
-    (n,) rad before row 0. ``work`` (:class:`Work`) is scratch. The one implementation of a command
-    cycle: :func:`simulate` loops over it, a stepper calls it once per command.
+    ``servo.substeps`` servo periods of ``servo.h`` s per cycle. Command row ``a`` is
+    ``commands[a - first]``; the rows read are ``k - ceil(delay / substeps)`` to ``k``
+    (:func:`reference_into`), ``start`` (n,) rad before row 0. ``work`` (:class:`Work`) is scratch.
+    The one implementation of the command cycles: :func:`simulate` runs them all in one call, a
+    stepper one per call (:func:`step`). (One call for many cycles, not one per cycle: numba
+    counts references of every array of the arguments at each call.)
     """
-    n = state.q.shape[0]
-    h = servo.h
     q, v, theta, omega = state.q, state.v, state.theta, state.omega
     integral, current = state.integral, state.current
+    n = q.shape[0]
+    h = servo.h
     reference, row, phase = work.reference, work.row, work.phase
     motor_angle, motor_speed, motor_torque, spring = work.motor_angle, work.motor_speed, work.motor_torque, work.spring
     kin, M, L, zero, acceleration, v_new = work.kin, work.M, work.L, work.zero, work.acceleration, work.v_new
     W, impulse, tau_contact, contact_work = work.W, work.impulse, work.tau_contact, work.contact
-    reference_rows_into(k * servo.substeps, servo, row, phase)
-    for s in range(servo.substeps):
-        # the servo acts on the state at the period's start; then links and motors follow by
-        # semi-implicit (symplectic) Euler, friction as implicit velocity projections
-        reference_into(commands, first, start, row, phase, s, servo.substeps, reference)
-        motor_feedback_into(drives, q, v, theta, omega, motor_angle, motor_speed)
-        servo_into(servo, drives, reference, motor_angle, motor_speed, integral, current, motor_torque)
-        gear_torques_into(drives, q, v, theta, omega, spring)
-        kinematics_into(chain, q, kin)
-        mass_matrix_into(chain, kin, M)
-        inverse_dynamics_into(chain, kin, v, zero, acceleration)
-        drive_torques_into(drives, v, spring, motor_torque, acceleration, acceleration)
-        if contact.active:
-            contact_torques_into(contact, kin, v, tau_contact, contact_work)
+    for k in range(k0, k1):
+        reference_rows_into(k * servo.substeps, servo, row, phase)
+        for s in range(servo.substeps):
+            # the servo acts on the state at the period's start; then links and motors follow by
+            # semi-implicit (symplectic) Euler, friction as implicit velocity projections
+            reference_into(commands, first, start, row, phase, s, servo.substeps, reference)
+            motor_feedback_into(drives, q, v, theta, omega, motor_angle, motor_speed)
+            servo_into(servo, drives, reference, motor_angle, motor_speed, integral, current, motor_torque)
+            gear_torques_into(drives, q, v, theta, omega, spring)
+            kinematics_into(chain, q, kin)
+            mass_matrix_into(chain, kin, M)
+            inverse_dynamics_into(chain, kin, v, zero, acceleration)
+            drive_torques_into(drives, v, spring, motor_torque, acceleration, acceleration)
+            if contact.active:
+                contact_torques_into(contact, kin, v, tau_contact, contact_work)
+                for j in range(n):
+                    acceleration[j] += tau_contact[j]
+            cholesky_into(M, L)
+            cholesky_solve_into(L, acceleration, acceleration)
             for j in range(n):
-                acceleration[j] += tau_contact[j]
-        cholesky_into(M, L)
-        cholesky_solve_into(L, acceleration, acceleration)
-        for j in range(n):
-            v_new[j] = v[j] + h * acceleration[j]
-        rigid_friction_into(drives.rv0, drives.peak, L, v_new, W, impulse, h)
-        motors_step(drives, theta, omega, motor_torque, spring, h)
-        for j in range(n):
-            v[j] = v_new[j]
-            q[j] += h * v[j]
+                v_new[j] = v[j] + h * acceleration[j]
+            rigid_friction_into(drives.rv0, drives.peak, L, v_new, W, impulse, h)
+            motors_step(drives, theta, omega, motor_torque, spring, h)
+            for j in range(n):
+                v[j] = v_new[j]
+                q[j] += h * v[j]
+        sample_state_into(chain, drives, servo, contact, state, work, False, noise[k - k0], measured[k - k0], true[k - k0], wrench[k - k0])
 
 
 @njit(cache=True, error_model="numpy")
 def step(chain, drives, servo, contact, window, first, start, k, state, work, noise, measured, true, wrench):
-    """One command cycle of a stepper: :func:`cycle_into` for cycle ``k``, then the sample at ``t_{k+1}``.
+    """One command cycle of a stepper: :func:`run_cycles` for cycle ``k`` and its sample at ``t_{k+1}``.
 
     ``window`` holds command rows ``first ..`` (at least down to ``k - ceil(delay / substeps)``
     and up to ``k``); ``noise`` (n,) rad is the measurement noise of sample ``k + 1``;
     ``measured``, ``true`` (n,), ``wrench`` (6,) are overwritten with it.
     """
-    cycle_into(chain, drives, servo, contact, window, first, start, k, state, work)
-    sample_state_into(chain, drives, servo, contact, state, work, False, noise, measured, true, wrench)
+    n = measured.shape[0]
+    run_cycles(
+        chain,
+        drives,
+        servo,
+        contact,
+        window,
+        first,
+        start,
+        k,
+        k + 1,
+        state,
+        work,
+        noise.reshape(1, n),
+        measured.reshape(1, n),
+        true.reshape(1, n),
+        wrench.reshape(1, 6),
+    )
 
 
 @njit(cache=True, error_model="numpy")
@@ -1114,8 +1136,8 @@ def simulate(chain, drives, servo, contact, commands, noise, q0, theta0, hold):
         rest): the measuring element averages the inertial load over a cycle, which hides the
         current loops' ripple of single servo periods.
 
-    Per command cycle ``k`` the sample at ``t_k`` (:func:`sample_state_into`), then the cycle
-    (:func:`cycle_into`); a stepper runs the same two kernels one cycle per call (:func:`step`).
+    The sample at ``t_0``, then every command cycle and its sample in one :func:`run_cycles`
+    call; a stepper runs the same kernel one cycle per call (:func:`step`).
     """
     N, n = commands.shape
     ne = drives.stiffness.shape[0]
@@ -1125,9 +1147,6 @@ def simulate(chain, drives, servo, contact, commands, noise, q0, theta0, hold):
     measured = np.empty((N, n))
     true = np.empty((N, n))
     wrench = np.zeros((N, 6))
-    for k in range(N):
-        sample_state_into(chain, drives, servo, contact, state, work, k == 0, noise[k], measured[k], true[k], wrench[k])
-        if k == N - 1:
-            break
-        cycle_into(chain, drives, servo, contact, commands, 0, start, k, state, work)
+    sample_state_into(chain, drives, servo, contact, state, work, True, noise[0], measured[0], true[0], wrench[0])
+    run_cycles(chain, drives, servo, contact, commands, 0, start, 0, N - 1, state, work, noise[1:], measured[1:], true[1:], wrench[1:])
     return measured, true, wrench

@@ -299,7 +299,9 @@ class ManutecR3Stepper:
         self._start = start
         self._noise_std = robot.parameters.noise
         sensor = None if robot.contact is None else robot.contact.sensor
-        self._wrench_std = None if sensor is None or not (sensor.force_noise > 0 or sensor.torque_noise > 0) else np.repeat([sensor.force_noise, sensor.torque_noise], 3)
+        self._wrench_std = (
+            None if sensor is None or not (sensor.force_noise > 0 or sensor.torque_noise > 0) else np.repeat([sensor.force_noise, sensor.torque_noise], 3)
+        )
         self._rng = robot._rng
         robot._rng = robot._rng.spawn(1)[0]
         servo = robot._servo
@@ -397,7 +399,9 @@ class ManutecR3Stepper:
             if over.any():
                 j = int(np.argmax(over))
                 since = "the start pose q0" if k == 0 else f"cycle {k - order}"
-                raise LimitError(f"command (cycle {k}): the {word} from {since} to cycle {k} on joint {j} is {abs(rate[j]):.6g} {unit}, above the limit {limit[j]:.6g} {unit}")
+                raise LimitError(
+                    f"command (cycle {k}): the {word} from {since} to cycle {k} on joint {j} is {abs(rate[j]):.6g} {unit}, above the limit {limit[j]:.6g} {unit}"
+                )
 
     def _add_wrench_noise(self) -> None:
         if self._wrench_std is not None:
