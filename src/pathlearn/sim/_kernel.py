@@ -1045,7 +1045,7 @@ def run_cycles(chain, drives, servo, contact, commands, first, start, k0, k1, st
     counts references of every array of the arguments at each call.)
     """
     q, v, theta, omega = state.q, state.v, state.theta, state.omega
-    integral, current = state.integral, state.current
+    integral, current, sensor = state.integral, state.current, state.sensor
     n = q.shape[0]
     h = servo.h
     reference, row, phase = work.reference, work.row, work.phase
@@ -1078,7 +1078,10 @@ def run_cycles(chain, drives, servo, contact, commands, first, start, k0, k1, st
             for j in range(n):
                 v[j] = v_new[j]
                 q[j] += h * v[j]
-        sample_state_into(chain, drives, servo, contact, state, work, False, noise[k - k0], measured[k - k0], true[k - k0], wrench[k - k0])
+        # the sample at t_{k+1} (sample_state_into, unpacked: fewer arrays per call)
+        sample_into(drives, servo, q, theta, noise[k - k0], measured[k - k0], true[k - k0])
+        if contact.active:
+            sensor_wrench_into(chain, contact, q, v, False, servo.substeps * h, kin, tau_contact, contact_work, sensor, wrench[k - k0])
 
 
 @njit(cache=True, error_model="numpy")
