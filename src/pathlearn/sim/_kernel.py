@@ -1150,6 +1150,7 @@ def simulate(chain, drives, servo, contact, commands, noise, q0, theta0, hold):
     measured = np.empty((N, n))
     true = np.empty((N, n))
     wrench = np.zeros((N, 6))
-    sample_state_into(chain, drives, servo, contact, state, work, True, noise[0], measured[0], true[0], wrench[0])
+    at_rest = N > 0  # a runtime bool (a literal True would compile a second signature)
+    sample_state_into(chain, drives, servo, contact, state, work, at_rest, noise[0], measured[0], true[0], wrench[0])
     run_cycles(chain, drives, servo, contact, commands, 0, start, 0, N - 1, state, work, noise[1:], measured[1:], true[1:], wrench[1:])
     return measured, true, wrench
