@@ -86,7 +86,7 @@ class JointLimits:
             if bad.any():
                 k, j = np.argwhere(bad)[0]
                 raise LimitError(f"{name}: sample {k}, joint {j} is {u[k, j]:.6g} rad, {word} {bound[j]:.6g} rad")
-        for order, rate, over in self._rate_excess(u, dt):
+        for order, rate, over in self.rates(u, dt):
             if over.any():
                 k, j = np.argwhere(over)[0]
                 limit, unit, word = (self.speed, "rad/s", "speed") if order == 1 else (self.acceleration, "rad/s²", "acceleration")
@@ -100,13 +100,16 @@ class JointLimits:
         limits, by the same arithmetic as :meth:`check` (``commands`` already validated)."""
         u = np.asarray(commands, dtype=np.float64)
         bad = np.zeros(u.shape, dtype=bool)
-        for order, _, over in self._rate_excess(u, dt):
+        for order, _, over in self.rates(u, dt):
             for shift in range(order + 1):
                 bad[shift : shift + over.shape[0]] |= over
         return bad
 
-    def _rate_excess(self, u: np.ndarray, dt: float):
-        """Yield ``(order, rate, over)`` for speed (order 1) and acceleration (order 2)."""
+    def rates(self, u: np.ndarray, dt: float):
+        """Yield ``(order, rate, over)`` for speed (order 1) and acceleration (order 2) of
+        commands ``u`` (n_samples, n_joints) rad already validated: ``rate`` the differences of
+        that order over ``dt**order`` and ``over`` where they exceed the limit (the arithmetic of
+        :meth:`check`)."""
         for order, limit in ((1, self.speed), (2, self.acceleration)):
             if u.shape[0] > order:
                 rate = np.diff(u, n=order, axis=0) / dt**order

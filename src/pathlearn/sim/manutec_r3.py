@@ -380,7 +380,8 @@ class ManutecR3Stepper:
         return self._measured.copy()
 
     def _check(self, k: int, u: np.ndarray) -> None:
-        """Refuse command ``k`` (6,) outside the limits, with ``JointLimits.check``'s arithmetic."""
+        """Refuse command ``k`` (6,) outside the limits, with ``JointLimits.check``'s arithmetic
+        (its :meth:`~pathlearn.JointLimits.rates` on the last commands)."""
         limits = self.robot.limits
         tol = 1e-9
         for bound, sign, word in ((limits.position_min, -1.0, "below position_min"), (limits.position_max, 1.0, "above position_max")):
@@ -388,19 +389,14 @@ class ManutecR3Stepper:
             if bad.any():
                 j = int(np.argmax(bad))
                 raise LimitError(f"command (cycle {k}): joint {j} is {u[j]:.6g} rad, {word} {bound[j]:.6g} rad")
-        dt = self.dt
-        previous = self._previous
-        speed = (u - previous[-1]) / dt
-        rates = [(1, speed, limits.speed, "rad/s", "speed")]
-        if k >= 2:
-            rates.append((2, ((u - previous[-1]) - (previous[-1] - previous[-2])) / dt**2, limits.acceleration, "rad/s²", "acceleration"))
-        for order, rate, limit, unit, word in rates:
-            over = np.abs(rate) > limit * (1 + 1e-9)
-            if over.any():
-                j = int(np.argmax(over))
+        units = {1: ("speed", "rad/s", limits.speed), 2: ("acceleration", "rad/s²", limits.acceleration)}
+        for order, rate, over in limits.rates(np.vstack([*self._previous, u]), self.dt):
+            if over[-1].any():  # the earlier rows were checked with the earlier commands
+                j = int(np.argmax(over[-1]))
+                word, unit, limit = units[order]
                 since = "the start pose q0" if k == 0 else f"cycle {k - order}"
                 raise LimitError(
-                    f"command (cycle {k}): the {word} from {since} to cycle {k} on joint {j} is {abs(rate[j]):.6g} {unit}, above the limit {limit[j]:.6g} {unit}"
+                    f"command (cycle {k}): the {word} from {since} to cycle {k} on joint {j} is {abs(rate[-1, j]):.6g} {unit}, above the limit {limit[j]:.6g} {unit}"
                 )
 
     def _add_wrench_noise(self) -> None:
