@@ -209,6 +209,11 @@ def _braking_distance(v: float, d: float, dt: float) -> float:
     return dt * (m * v - 0.5 * d * m * (m + 1))
 
 
+def _overshoots(x: float, v: float, lo: float, hi: float, d: float, dt: float) -> bool:
+    """Whether braking by ``d`` per cycle from ``x`` at speed ``v`` ends outside ``[lo, hi]``."""
+    return x + _braking_distance(v, d, dt) > hi if v >= 0.0 else x - _braking_distance(-v, d, dt) < lo
+
+
 def _stoppable_speed(budget: float, d: float, dt: float) -> float:
     """Largest speed ``v`` >= 0 with ``v dt + D(v) <= budget`` (``budget / dt`` if it is < 0:
     the speed that gets back to the bound in one cycle)."""
@@ -421,14 +426,8 @@ def _feasible(config: SafetyConfig, state: SafetyState, x: list, nom, prev_nom) 
         vt = step / dt
         if not (lo <= xj <= hi and -vmax <= vt <= vmax and abs((step - (p - pp)) / dt2) <= amax):
             return False
-        if vt >= 0.0:
-            m = int(vt / d)
-            if xj + dt * (m * vt - 0.5 * d * m * (m + 1)) > hi:
-                return False
-        else:
-            m = int(-vt / d)
-            if xj - dt * (-m * vt - 0.5 * d * m * (m + 1)) < lo:
-                return False
+        if _overshoots(xj, vt, lo, hi, d, dt):
+            return False
     if nom is None:
         return True
     for (_, _, _, _, d), p, xj, nj, nj0, dj in zip(config._joints, state.position, x, nom, prev_nom, config._dev or ()):
@@ -436,14 +435,8 @@ def _feasible(config: SafetyConfig, state: SafetyState, x: list, nom, prev_nom) 
         r = (xj - p) / dt - (nj - nj0) / dt
         if not -dj <= e <= dj:
             return False
-        if r >= 0.0:
-            m = int(r / d)
-            if e + dt * (m * r - 0.5 * d * m * (m + 1)) > dj:
-                return False
-        else:
-            m = int(-r / d)
-            if e - dt * (-m * r - 0.5 * d * m * (m + 1)) < -dj:
-                return False
+        if _overshoots(e, r, -dj, dj, d, dt):
+            return False
     return True
 
 
