@@ -31,6 +31,13 @@ _F = descriptor_pb2.FieldDescriptorProto
 _OPTIONAL, _REQUIRED, _REPEATED = _F.LABEL_OPTIONAL, _F.LABEL_REQUIRED, _F.LABEL_REPEATED
 _TYPES = {"double": _F.TYPE_DOUBLE, "uint32": _F.TYPE_UINT32, "uint64": _F.TYPE_UINT64, "bool": _F.TYPE_BOOL}
 
+#: The fields of EgmPlanned and EgmFeedBack, which are alike.
+_STATE = [
+    ("joints", 1, _OPTIONAL, ".abb.egm.EgmJoints"),
+    ("cartesian", 2, _OPTIONAL, ".abb.egm.EgmPose"),
+    ("externalJoints", 3, _OPTIONAL, ".abb.egm.EgmJoints"),
+    ("time", 4, _OPTIONAL, ".abb.egm.EgmClock"),
+]
 #: message -> fields (name, number, label, type); a type starting with "." is a message or enum.
 _MESSAGES = {
     "EgmHeader": [("seqno", 1, _OPTIONAL, "uint32"), ("tm", 2, _OPTIONAL, "uint32"), ("mtype", 3, _OPTIONAL, ".abb.egm.EgmHeader.MessageType")],
@@ -45,23 +52,13 @@ _MESSAGES = {
     ],
     "EgmJoints": [("joints", 1, _REPEATED, "double")],
     "EgmCartesianSpeed": [("value", 1, _REPEATED, "double")],
-    "EgmPlanned": [
-        ("joints", 1, _OPTIONAL, ".abb.egm.EgmJoints"),
-        ("cartesian", 2, _OPTIONAL, ".abb.egm.EgmPose"),
-        ("externalJoints", 3, _OPTIONAL, ".abb.egm.EgmJoints"),
-        ("time", 4, _OPTIONAL, ".abb.egm.EgmClock"),
-    ],
+    "EgmPlanned": _STATE,
     "EgmSpeedRef": [
         ("joints", 1, _OPTIONAL, ".abb.egm.EgmJoints"),
         ("cartesians", 2, _OPTIONAL, ".abb.egm.EgmCartesianSpeed"),
         ("externalJoints", 3, _OPTIONAL, ".abb.egm.EgmJoints"),
     ],
-    "EgmFeedBack": [
-        ("joints", 1, _OPTIONAL, ".abb.egm.EgmJoints"),
-        ("cartesian", 2, _OPTIONAL, ".abb.egm.EgmPose"),
-        ("externalJoints", 3, _OPTIONAL, ".abb.egm.EgmJoints"),
-        ("time", 4, _OPTIONAL, ".abb.egm.EgmClock"),
-    ],
+    "EgmFeedBack": _STATE,
     "EgmMotorState": [("state", 1, _REQUIRED, ".abb.egm.EgmMotorState.MotorStateType")],
     "EgmMCIState": [("state", 1, _REQUIRED, ".abb.egm.EgmMCIState.MCIStateType")],
     "EgmRapidCtrlExecState": [("state", 1, _REQUIRED, ".abb.egm.EgmRapidCtrlExecState.RapidCtrlExecStateType")],
