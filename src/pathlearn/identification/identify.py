@@ -68,17 +68,18 @@ def _fit_joint(u: np.ndarray, y: np.ndarray, n_t_cands, n_g_cands, joint: int):
     rss_outside = float(np.sum((target - q @ proj) ** 2))
     rss_floor = n_eq * (LS_FLOOR * np.sqrt(np.mean(target**2))) ** 2
     criterion = np.empty((len(n_t_cands), len(n_g_cands)))
+    rss_of = np.empty_like(criterion)
     for a, n_t in enumerate(n_t_cands):
         for b, n_g in enumerate(n_g_cands):
             cols = np.r_[0, 1 + n_t : 1 + n_t + n_g]
             sub = r[:, cols]
             theta = np.linalg.lstsq(sub, proj, rcond=None)[0]
-            rss = rss_outside + float(np.sum((proj - sub @ theta) ** 2))
+            rss = rss_of[a, b] = rss_outside + float(np.sum((proj - sub @ theta) ** 2))
             criterion[a, b] = n_eq * np.log(max(rss, rss_floor) / n_eq) + (n_g + 1) * np.log(n_eq)
     selection = Selection(n_t_cands, n_g_cands, criterion, n_eq, condition)
     n_t, n_g = selection.chosen
     cols = np.r_[0, 1 + n_t : 1 + n_t + n_g]
-    explained = 1.0 - (rss_outside + float(np.sum((proj - r[:, cols] @ np.linalg.lstsq(r[:, cols], proj, rcond=None)[0]) ** 2))) / float(target @ target)
+    explained = 1.0 - rss_of[n_t_cands.index(n_t), n_g_cands.index(n_g)] / float(target @ target)
     if explained < MIN_EXPLAINED:
         raise ExcitationError(
             f"y: joint {joint}: the commands explain only {100 * max(explained, 0.0):.0f} % of the measured motion "
