@@ -111,6 +111,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -239,7 +240,7 @@ class ManutecR3Parameters:
     def __post_init__(self):
         for f in dataclasses.fields(self):
             object.__setattr__(self, f.name, _checked(f.name, getattr(self, f.name), **f.metadata))
-        dh_from_chain(self.joint_offsets, self.joint_axes)  # refuses a chain the kinematics cannot express
+        _ = self._chain_dh  # derived now: refuses a chain the kinematics cannot express
         _servo_periods("dt", self.dt, self.servo_period, minimum=1)
         for j, value in enumerate(self.dead_time):
             _servo_periods(f"dead_time[{j}]", value, self.servo_period, minimum=0)
@@ -248,15 +249,21 @@ class ManutecR3Parameters:
         """A copy with the given fields changed (and checked), e.g. ``p.replace(kp=10.0)``."""
         return dataclasses.replace(self, **changes)
 
+    @cached_property
+    def _chain_dh(self) -> tuple[dict, np.ndarray]:
+        """:func:`~pathlearn.kinematics.manutec_r3.dh_from_chain` of the chain, derived once."""
+        table, rotation = dh_from_chain(self.joint_offsets, self.joint_axes)
+        return table, readonly(rotation)
+
     @property
     def kinematics_table(self) -> dict:
         """Classical DH table (d, a, alpha, theta_offset) of the chain; see :func:`~pathlearn.kinematics.manutec_r3.dh_from_chain`."""
-        return dh_from_chain(self.joint_offsets, self.joint_axes)[0]
+        return dict(self._chain_dh[0])
 
     @property
     def flange_rotation(self) -> np.ndarray:
         """(3, 3), the DH flange frame's axes (columns) in the chain's frame of joint 6."""
-        return readonly(dh_from_chain(self.joint_offsets, self.joint_axes)[1])
+        return self._chain_dh[1]
 
     @property
     def substeps(self) -> int:
