@@ -13,11 +13,34 @@ import pathlearn as pl
 
 @pytest.fixture(scope="module")
 def saved(tmp_path_factory):
-    """(loader, path of a good file) for a JointModels and a Feedforward."""
+    """(loader, path of a good file) for a JointModels, a Feedforward and a LearnResult."""
     folder = tmp_path_factory.mktemp("saved")
     model = pl.JointModels(dt=0.016, command_dt=0.008, n_t=(1, 2), g=([0.5, 0.5], [0.2, 0.8]), g0=[0.0, 0.0], noise_std=[1e-5, 1e-5])
     ff = pl.Feedforward.from_coefficients(np.full((2, 3), 0.1), n_t=(1, 2), stride=2, command_dt=0.008)
-    return {"JointModels": (pl.JointModels.load, model.save(folder / "model")), "Feedforward": (pl.Feedforward.load, ff.save(folder / "ff"))}
+    run = pl.Run(dt=0.008, command=np.zeros((4, 2)), measured=np.zeros((4, 2)))
+    learned = pl.LearnResult(
+        runs=(run,), history=(pl.learning.Iteration(0, True, 1.0, np.zeros(2), np.zeros(2), (), None, None),), best_iteration=0, stop_reason="done"
+    )
+    return {
+        "JointModels": (pl.JointModels.load, model.save(folder / "model")),
+        "Feedforward": (pl.Feedforward.load, ff.save(folder / "ff")),
+        "LearnResult": (pl.LearnResult.load, learned.save(folder / "learned")),
+    }
+
+
+#: Per kind: a metadata key, an array, a metadata value that must be a number, an array that must be finite.
+KEYS = {
+    "JointModels": {"meta": "n_t", "array": "noise_std", "value": "command_dt", "finite": "noise_std", "finite_match": "noise_std"},
+    "Feedforward": {"meta": "n_t", "array": "noise_std", "value": "command_dt", "finite": "noise_std", "finite_match": "noise_std"},
+    "LearnResult": {
+        "meta": "stop_reason",
+        "array": "run0_measured",
+        "value": "best_iteration",
+        "finite": "run0_command",
+        "finite_match": "run 0: command: sample 0",
+    },
+}
+KINDS = sorted(KEYS)
 
 
 def _rewrite(good, path, edit):
@@ -47,10 +70,13 @@ DAMAGES = {
     "pickled objects": (lambda good, path: np.savez(path, metadata=np.array([{"a": 1}], dtype=object)), "not a readable pathlearn .npz file"),
     "other format": (lambda good, path: _rewrite(good, path, _meta(lambda m: {**m, "format": "other"})), "got \\('other'"),
     "future version": (lambda good, path: _rewrite(good, path, _meta(lambda m: {**m, "format_version": 99})), "format version"),
-    "missing key": (lambda good, path: _rewrite(good, path, _meta(lambda m: {k: v for k, v in m.items() if k != "n_t"})), "the key 'n_t' is missing"),
-    "missing array": (lambda good, path: _rewrite(good, path, lambda a: {k: v for k, v in a.items() if k != "noise_std"}), "the key 'noise_std' is missing"),
-    "bad value": (lambda good, path: _rewrite(good, path, _meta(lambda m: {**m, "command_dt": "fast"})), "command_dt"),
-    "nan array": (lambda good, path: _rewrite(good, path, lambda a: {**a, "noise_std": np.full_like(a["noise_std"], np.nan)}), "noise_std"),
+}
+#: Damages of one kind's own keys: ``make(good, path, keys)`` and a match with ``{meta}``, ``{array}``, ...
+KEYED = {
+    "missing key": (lambda good, path, k: _rewrite(good, path, _meta(lambda m: {n: v for n, v in m.items() if n != k["meta"]})), "the key '{meta}' is missing"),
+    "missing array": (lambda good, path, k: _rewrite(good, path, lambda a: {n: v for n, v in a.items() if n != k["array"]}), "the key '{array}' is missing"),
+    "bad value": (lambda good, path, k: _rewrite(good, path, _meta(lambda m: {**m, k["value"]: "fast"})), "{value}"),
+    "nan array": (lambda good, path, k: _rewrite(good, path, lambda a: {**a, k["finite"]: np.full_like(a[k["finite"]], np.nan)}), "{finite_match}"),
 }
 
 
@@ -83,13 +109,18 @@ DAMAGES["zip version"] = (_directory_flip(6, 0x80), "NotImplementedError")
 DAMAGES["encrypted flag"] = (_directory_flip(8, 0x01), "RuntimeError: File 'metadata.npy' is encrypted")
 
 
-@pytest.mark.parametrize("kind", ["JointModels", "Feedforward"])
-@pytest.mark.parametrize("damage", sorted(DAMAGES))
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("damage", sorted(DAMAGES) + sorted(KEYED))
 def test_damaged_files_raise_one_format_error_naming_the_file(saved, tmp_path, kind, damage):
     load, good = saved[kind]
-    make, match = DAMAGES[damage]
     path = tmp_path / "damaged.npz"
-    make(good, path)
+    if damage in KEYED:
+        make, match = KEYED[damage]
+        make(good, path, KEYS[kind])
+        match = match.format(**KEYS[kind])
+    else:
+        make, match = DAMAGES[damage]
+        make(good, path)
     before = path.read_bytes()
     with pytest.raises(pl.FormatError, match=match) as info:
         load(path)
@@ -98,14 +129,14 @@ def test_damaged_files_raise_one_format_error_naming_the_file(saved, tmp_path, k
     assert path.read_bytes() == before
 
 
-@pytest.mark.parametrize("kind", ["JointModels", "Feedforward"])
+@pytest.mark.parametrize("kind", KINDS)
 def test_missing_file_is_a_file_not_found_error(saved, tmp_path, kind):
     load, _ = saved[kind]
     with pytest.raises(FileNotFoundError, match="no such file"):
         load(tmp_path / "nothing.npz")
 
 
-@pytest.mark.parametrize("kind", ["JointModels", "Feedforward"])
+@pytest.mark.parametrize("kind", KINDS)
 def test_good_files_still_load(saved, kind):
     load, good = saved[kind]
     load(good)

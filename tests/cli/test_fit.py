@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -21,10 +23,12 @@ def learned(tmp_path_factory):
     pairs, paths, commands = [], [], []
     for i, amplitude in enumerate((0.3, 0.2)):
         path_file, q = write_path(folder / f"path{i}.csv", DT, amplitude=amplitude)
-        u = pl.learn_path(robot, pl.TimeSeries(q, DT), model, iterations=2, progress=False).commands
-        pairs += [path_file, pl.io.write_commands(folder / f"learned{i}.csv", u, DT)]
+        result = pl.learn_path(robot, pl.TimeSeries(q, DT), model, iterations=2, progress=False)
+        # the first pair as pathlearn learn writes it, the second as a command table from elsewhere
+        learned_file = result.save(folder / "learned0.npz") if i == 0 else pl.io.write_commands(folder / "learned1.csv", result.commands, DT)
+        pairs += [path_file, learned_file]
         paths.append(q)
-        commands.append(u)
+        commands.append(result.commands)
     return model, model_file, pairs, paths, commands
 
 
@@ -51,6 +55,19 @@ def test_bad_inputs_are_one_line_errors(refused, learned, tmp_path):
     assert "expected pairs PATH LEARNED, got 3 file names" in refused("fit", *pairs[:3], "--model", model_file, "-o", out)
     assert "--model: no such file" in refused("fit", *pairs[:2], "--model", tmp_path / "none.npz", "-o", out)
     assert "learned: no such file" in refused("fit", pairs[0], tmp_path / "none.csv", "--model", model_file, "-o", out)
+    assert "learned: no such file" in refused("fit", pairs[0], tmp_path / "none.npz", "--model", model_file, "-o", out)
+    (tmp_path / "model-as-learned.npz").write_bytes(Path(model_file).read_bytes())
+    assert "expected a pathlearn.LearnResult file" in refused("fit", pairs[0], tmp_path / "model-as-learned.npz", "--model", model_file, "-o", out)
+    other = pl.learn_path(
+        pl.sim.ManutecR3(dt=2 * DT),
+        pl.TimeSeries(learned[3][0][::2], 2 * DT),
+        pl.JointModels.load(model_file).__class__(dt=0.016, command_dt=0.016, n_t=(1,) * 6, g=([1.0],) * 6, g0=[0.0] * 6, noise_std=[1e-5] * 6),
+        iterations=1,
+        progress=False,
+    ).save(tmp_path / "at16.npz")
+    assert "at16.npz: learned with commands every 16 ms, expected the model's command period 8 ms" in refused(
+        "fit", pairs[0], other, "--model", model_file, "-o", out
+    )
     short = pl.io.write_commands(tmp_path / "short.csv", learned[4][0][:100], DT)
     assert "short.csv: (100, 6) commands (rows, joints), expected (251, 6) like" in refused("fit", pairs[0], short, "--model", model_file, "-o", out)
     slow = pl.io.write_commands(tmp_path / "slow.csv", learned[4][0][::2], 2 * DT)
@@ -65,4 +82,4 @@ def test_bad_inputs_are_one_line_errors(refused, learned, tmp_path):
 
 def test_help_ends_with_an_example(help_text):
     lines = help_text("fit").rstrip().splitlines()
-    assert lines[-2] == "example:" and lines[-1].startswith("  pathlearn fit path.csv learned.csv")
+    assert lines[-2] == "example:" and lines[-1].startswith("  pathlearn fit path.csv learned.npz")

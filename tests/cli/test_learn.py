@@ -21,12 +21,17 @@ def model_file(tmp_path_factory):
 
 def test_the_commands_are_those_of_learn_path(cli, model_file, robot_file, tmp_path):
     path, q = write_path(tmp_path / "path.csv", DT)
-    out, log = tmp_path / "learned.csv", tmp_path / "best.csv"
-    argv = ("learn", path, "--robot", robot_file, "--model", model_file, "-o", out, "--log", log, "--iterations", "3", "--no-progress")
+    out, commands, log = tmp_path / "learned.npz", tmp_path / "learned.csv", tmp_path / "best.csv"
+    argv = ("learn", path, "--robot", robot_file, "--model", model_file, "-o", out, "--commands", commands, "--log", log, "--iterations", "3", "--no-progress")
     code, stdout, _ = cli(*argv)
     assert code == 0 and "best run" in stdout and f"wrote {out}" in stdout
     expected = pl.learn_path(pl.load_robot(robot_file), pl.TimeSeries(q, DT), pl.JointModels.load(model_file), iterations=3, progress=False)
-    np.testing.assert_array_equal(read_commands(out)[:, 1:], expected.commands)
+    saved = pl.LearnResult.load(out)
+    assert saved.best_iteration == expected.best_iteration and len(saved.runs) == len(expected.runs) and saved.stop_reason == expected.stop_reason
+    for a, b in zip(saved.runs, expected.runs):
+        np.testing.assert_array_equal(a.measured, b.measured)
+    np.testing.assert_array_equal(saved.commands, expected.commands)
+    np.testing.assert_array_equal(read_commands(commands)[:, 1:], expected.commands)
     best = pl.io.read_log(log)
     np.testing.assert_array_equal(best.measured, expected.best_run.measured)
     assert expected.best_run.measured.std(axis=0).max() > 0  # the robot moved
@@ -40,18 +45,39 @@ def test_a_failure_of_the_robot_exits_1_and_writes_nothing(cli, model_file, robo
 
     monkeypatch.setattr(pl.sim.ManutecR3, "execute", execute)
     path, _ = write_path(tmp_path / "path.csv", DT)
-    code, _, err = cli("learn", path, "--robot", robot_file, "--model", model_file, "-o", tmp_path / "l.csv", "--no-progress")
+    code, _, err = cli("learn", path, "--robot", robot_file, "--model", model_file, "-o", tmp_path / "l.npz", "--no-progress")
     assert code == 1 and err == "pathlearn: error: the robot failed: the controller stopped the motion: a set point beyond the limits\n"
-    assert not (tmp_path / "l.csv").exists()
+    assert not (tmp_path / "l.npz").exists()  # it failed on the first run: nothing to keep
+
+
+def test_a_failure_after_some_runs_keeps_them(cli, model_file, robot_file, tmp_path, monkeypatch):
+    original, calls = pl.sim.ManutecR3.execute, []
+
+    def execute(self, commands):
+        calls.append(1)
+        if len(calls) == 3:
+            raise ControllerError("the controller fell silent")
+        return original(self, commands)
+
+    monkeypatch.setattr(pl.sim.ManutecR3, "execute", execute)
+    path, q = write_path(tmp_path / "path.csv", DT)
+    code, _, err = cli("learn", path, "--robot", robot_file, "--model", model_file, "-o", tmp_path / "l.npz", "--iterations", "5", "--no-progress")
+    assert code == 1 and err.splitlines()[-1] == "pathlearn: error: the robot failed: the controller fell silent"
+    assert "the 2 runs done before the failure" in err
+    kept = pl.LearnResult.load(tmp_path / "l.npz")
+    assert len(kept.runs) == 2 and kept.stop_reason == "stopped: ControllerError: the controller fell silent"
+    np.testing.assert_array_equal(kept.runs[0].command, q)
 
 
 def test_bad_inputs_are_one_line_errors(refused, model_file, robot_file, tmp_path):
     path, _ = write_path(tmp_path / "path.csv", DT)
-    out = tmp_path / "l.csv"
+    out = tmp_path / "l.npz"
     common = ("--robot", robot_file, "--model", model_file, "--no-progress")
     assert "path: no such file" in refused("learn", tmp_path / "none.csv", *common, "-o", out)
     assert "--iterations: expected a number >= 1" in refused("learn", path, *common, "-o", out, "--iterations", "0")
-    assert "--log: the same file as -o" in refused("learn", path, *common, "-o", out, "--log", out)
+    same = tmp_path / "same.csv"
+    assert "--log: the same file as --commands" in refused("learn", path, *common, "-o", out, "--commands", same, "--log", same)
+    assert "--commands: the folder" in refused("learn", path, *common, "-o", out, "--commands", tmp_path / "no" / "c.csv")
     fast = tmp_path / "fast.toml"
     fast.write_text('[robot]\njoints = 6\ndt = 0.004\n[connection]\nkind = "sim"\n')
     assert "the robot's period is 4 ms" in refused("learn", path, "--robot", fast, "--model", model_file, "-o", out)

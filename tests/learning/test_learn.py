@@ -260,3 +260,21 @@ def test_periods_and_kinematics_are_checked():
         pl.learn_path(_plant(), _path(), _model_with_error(), kinematics="wrong", progress=False)
     learned = pl.learn_path(_plant(), pl.TimeSeries(_path(), dt=0.008), _model_with_error(), iterations=1, progress=False)
     assert learned.commands.dt == 0.008  # the learned commands carry the robot's period
+
+
+def test_an_interruption_after_some_runs_carries_them():
+    plant, calls = _plant(), []
+    original = plant.execute
+
+    def execute(commands):
+        calls.append(1)
+        if len(calls) == 4:
+            raise KeyboardInterrupt
+        return original(commands)
+
+    plant.execute = execute
+    with pytest.raises(KeyboardInterrupt) as info:
+        pl.learn_path(plant, _path(), _model_with_error(), iterations=10, progress=False)
+    kept = info.value.learned
+    assert len(kept.runs) == len(kept.history) == 3 and kept.stop_reason == "stopped: KeyboardInterrupt: "
+    assert kept.history[kept.best_iteration].criterion == min(h.criterion for h in kept.history)

@@ -42,6 +42,9 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"pathlearn: error: the robot failed: {exc}", file=sys.stderr)  # a failure of the robot, not of the input
         return 1
+    except KeyboardInterrupt:
+        print("pathlearn: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

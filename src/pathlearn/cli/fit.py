@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from ._common import named, npz_output, robot
 
 EPILOG = """\
 Give pairs PATH LEARNED: a path (joint `time, q_1..q_n` in rad, or Cartesian `time, x, y, z[, qw,
-qx, qy, qz]` with --robot for its kinematics), resampled to the model's command period, and the
-commands learned for it as a command file `time, command_1..command_n` (rad) at that period, of
-as many rows. Writes pl.Feedforward(n_w=...).fit(paths, learned, model=...) with Feedforward.save.
+qx, qy, qz]` with --robot for its kinematics), resampled to the model's command period, and what
+was learned for it: the .npz of `pathlearn learn` (its best commands), or a command file `time,
+command_1..command_n` (rad) at that period, of as many rows. Writes
+pl.Feedforward(n_w=...).fit(paths, learned, model=...) with Feedforward.save.
 
 example:
-  pathlearn fit path.csv learned.csv --model model.npz -o ff.npz
+  pathlearn fit path.csv learned.npz --model model.npz -o ff.npz
 """
 
 
@@ -34,19 +37,31 @@ def run(args) -> int:
         print(path.note)
         if path.joints is None:
             raise ValueError(f"{path_name}: a Cartesian path needs a robot file with kinematics (--robot)")
-        with named("learned"):
-            commands = pl.io.read_path(learned_name, dt=dt, kind="joint", columns={"q": "command_{}"})
-        if commands.resampled_from is not None:
-            raise ValueError(f"{learned_name}: commands every {commands.source_dt * 1e3:g} ms, expected the model's command period {dt * 1e3:g} ms")
-        if commands.joints is None or commands.joints.shape != path.joints.shape:
-            shape = None if commands.joints is None else commands.joints.shape
-            raise ValueError(f"{learned_name}: {shape} commands (rows, joints), expected {path.joints.shape} like {path_name} at {dt * 1e3:g} ms")
+        commands = _learned_commands(learned_name, dt)
+        if commands.shape != path.joints.shape:
+            raise ValueError(f"{learned_name}: {commands.shape} commands (rows, joints), expected {path.joints.shape} like {path_name} at {dt * 1e3:g} ms")
         paths.append(path.joints)
-        learned.append(commands.joints)
+        learned.append(commands)
     ff = pl.Feedforward(n_w=args.n_w, prior_std=args.prior_std).fit(paths, learned, model=model)
     written = ff.save(out)
     print(f"fitted {ff.r_.shape[0]} joints, {ff.r_.shape[1]} taps each, on {len(paths)} path{'' if len(paths) == 1 else 's'}; wrote {written}")
     return 0
+
+
+def _learned_commands(name: str, dt: float):
+    """The best commands of a LearnResult file (``.npz``) or a command table, at ``dt`` s."""
+    import pathlearn as pl
+
+    with named("learned"):
+        if Path(name).suffix == ".npz":
+            result = pl.LearnResult.load(name)
+            if abs(result.best_run.dt - dt) > 1e-12:
+                raise ValueError(f"{name}: learned with commands every {result.best_run.dt * 1e3:g} ms, expected the model's command period {dt * 1e3:g} ms")
+            return result.commands
+        commands = pl.io.read_path(name, dt=dt, kind="joint", columns={"q": "command_{}"})
+    if commands.resampled_from is not None:
+        raise ValueError(f"{name}: commands every {commands.source_dt * 1e3:g} ms, expected the model's command period {dt * 1e3:g} ms")
+    return commands.joints
 
 
 def add(sub, formatter) -> None:

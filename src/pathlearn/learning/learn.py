@@ -127,6 +127,10 @@ def learn_path(
     ShapeError, NonFiniteError, ValueError, TypeError
         Bad arguments, each naming the argument; a robot whose ``execute`` returns something
         other than a :class:`~pathlearn.Run` of the commands' shape.
+
+    Anything raised after the first run (a :class:`~pathlearn.robots.ControllerError`, Ctrl-C)
+    carries what was learned until then as ``exc.learned``, a :class:`LearnResult` (its best
+    commands are those of the best run so far).
     """
     if not isinstance(robot, PositionControlledRobot):
         raise TypeError(f"robot: expected a PositionControlledRobot (n_joints, dt, limits, resolution, execute), got {type(robot).__name__}")
@@ -176,38 +180,42 @@ def learn_path(
     choices: list = [None] * n  # PriorChoice of each joint once the first correction is made
     du = None  # correction from the best run, recomputed when the best changes
     stop_reason = f"{iterations} iterations done"
-    with tqdm(total=iterations, desc="learn_path", unit="run", disable=not progress) as bar:
-        for _ in range(iterations):
-            if du is None:
-                choices = _corrections(best_err, model, stride, choices)
-                du = np.stack([_to_command_grid(c.du, q_des.shape[0], stride) for c in choices], axis=1)
-            # eq. (3): u_new = u + step · Δu from the best commands u, per joint step, then made
-            # feasible (clamped, or the step reduced locally) for the limits and max_deviation
-            trial, notes = trials.make(runs[best].command, step * du)
-            if trial is None:
-                stop_reason = notes[-1]
-                break
-            update = Update(
-                noise_std=np.array([c.noise_std for c in choices]),
-                prior_std=np.array([c.prior_std for c in choices]),
-                smoothness=np.array([c.smoothness for c in choices]),
-                step=step,
-            )
-            err, crit, accepted = record(trial, best_crit, notes, update)
-            fell = np.mean(err**2, axis=0) < np.mean(best_err**2, axis=0)
-            step = np.where(fell, np.minimum(2.0 * step, 1.0), 0.5 * step)
-            if accepted:
-                best, best_err, best_crit, du = len(runs) - 1, err, crit, None
-            if best_crit < (1.0 - _PROGRESS) * reference:
-                reference, since_progress = best_crit, 0
-            else:
-                since_progress += 1
-            bar.update(1)
-            bar.set_postfix(best=f"{np.max(history[best].joint_mean) * 1e3:.3g} mrad", refresh=False)
-            if patience is not None and since_progress >= patience:
-                stop_reason = f"the error stopped falling ({patience} iterations without a 1 % drop)"
-                break
-            if patience is not None and np.all(step < _MIN_STEP):
-                stop_reason = f"the step fell below {_MIN_STEP:g} on every joint"
-                break
+    try:
+        with tqdm(total=iterations, desc="learn_path", unit="run", disable=not progress) as bar:
+            for _ in range(iterations):
+                if du is None:
+                    choices = _corrections(best_err, model, stride, choices)
+                    du = np.stack([_to_command_grid(c.du, q_des.shape[0], stride) for c in choices], axis=1)
+                # eq. (3): u_new = u + step · Δu from the best commands u, per joint step, then made
+                # feasible (clamped, or the step reduced locally) for the limits and max_deviation
+                trial, notes = trials.make(runs[best].command, step * du)
+                if trial is None:
+                    stop_reason = notes[-1]
+                    break
+                update = Update(
+                    noise_std=np.array([c.noise_std for c in choices]),
+                    prior_std=np.array([c.prior_std for c in choices]),
+                    smoothness=np.array([c.smoothness for c in choices]),
+                    step=step,
+                )
+                err, crit, accepted = record(trial, best_crit, notes, update)
+                fell = np.mean(err**2, axis=0) < np.mean(best_err**2, axis=0)
+                step = np.where(fell, np.minimum(2.0 * step, 1.0), 0.5 * step)
+                if accepted:
+                    best, best_err, best_crit, du = len(runs) - 1, err, crit, None
+                if best_crit < (1.0 - _PROGRESS) * reference:
+                    reference, since_progress = best_crit, 0
+                else:
+                    since_progress += 1
+                bar.update(1)
+                bar.set_postfix(best=f"{np.max(history[best].joint_mean) * 1e3:.3g} mrad", refresh=False)
+                if patience is not None and since_progress >= patience:
+                    stop_reason = f"the error stopped falling ({patience} iterations without a 1 % drop)"
+                    break
+                if patience is not None and np.all(step < _MIN_STEP):
+                    stop_reason = f"the step fell below {_MIN_STEP:g} on every joint"
+                    break
+    except (Exception, KeyboardInterrupt) as exc:  # nothing is lost: the runs so far ride on the error
+        exc.learned = LearnResult(tuple(runs), tuple(history), best, f"stopped: {type(exc).__name__}: {exc}")  # type: ignore[union-attr]
+        raise
     return LearnResult(runs=tuple(runs), history=tuple(history), best_iteration=best, stop_reason=stop_reason)

@@ -3,14 +3,36 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+from .. import _npzfile
 from .._validation import readonly
 from ..interfaces import Run
 from ..metrics import PathErrors
 
 __all__ = ["LearnResult", "Iteration", "Update"]
+
+FORMAT_VERSION = 1
+_FORMAT = "pathlearn.LearnResult"
+#: The arrays of a Run a file may hold (``command`` and ``measured`` always).
+_RUN_ARRAYS = ("command", "measured", "true", "wrench", "received", "latency", "late", "missed", "sequence")
+_UPDATE_ARRAYS = ("noise_std", "prior_std", "smoothness", "step")
+_ERROR_ARRAYS = ("joint", "pose", "path", "trailing")
+_UNITS = {
+    "command": "rad",
+    "measured": "rad",
+    "true": "rad",
+    "wrench": "N, N m",
+    "received": "s",
+    "latency": "s",
+    "dt": "s",
+    "criterion": "1",
+    "joint_mean": "rad",
+    "joint_max": "rad",
+    "cartesian": "rad (joint), m (pose, path, trailing)",
+}
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,3 +131,89 @@ class LearnResult:
     def n_iterations(self) -> int:
         """Executions after the first one."""
         return len(self.runs) - 1
+
+    def save(self, path) -> Path:
+        """Write every run and the history to ``path`` (``.npz`` appended if missing): arrays plus
+        JSON metadata, never pickle; nothing is left out. Returns the file path."""
+        arrays: dict[str, np.ndarray] = {}
+        runs = []
+        for i, run in enumerate(self.runs):
+            present = [name for name in _RUN_ARRAYS if getattr(run, name) is not None]
+            arrays.update({f"run{i}_{name}": np.asarray(getattr(run, name)) for name in present})
+            safety = [[int(row), action.kind, [int(j) for j in action.joints], list(action.reasons)] for row, action in run.safety]
+            runs.append({"dt": run.dt, "arrays": present, "lead_in": run.lead_in, "safety": safety})
+        history = []
+        for i, it in enumerate(self.history):
+            arrays[f"it{i}_joint_mean"] = np.asarray(it.joint_mean)
+            arrays[f"it{i}_joint_max"] = np.asarray(it.joint_max)
+            if it.update is not None:
+                arrays.update({f"it{i}_update_{name}": np.asarray(getattr(it.update, name)) for name in _UPDATE_ARRAYS})
+            if it.cartesian is not None:
+                arrays.update({f"it{i}_cartesian_{name}": np.asarray(getattr(it.cartesian, name)) for name in _ERROR_ARRAYS})
+            history.append(
+                {
+                    "index": it.index,
+                    "accepted": bool(it.accepted),
+                    "criterion": float(it.criterion),
+                    "limited": list(it.limited),
+                    "update": it.update is not None,
+                    "cartesian": it.cartesian is not None,
+                }
+            )
+        meta = {
+            "format": _FORMAT,
+            "format_version": FORMAT_VERSION,
+            "units": _UNITS,
+            "best_iteration": self.best_iteration,
+            "stop_reason": self.stop_reason,
+            "runs": runs,
+            "history": history,
+        }
+        return _npzfile.write(path, meta, arrays)
+
+    @classmethod
+    def load(cls, path) -> LearnResult:
+        """Read a result written by :meth:`save`; the round trip is exact.
+
+        Raises ``FileNotFoundError`` for a missing file and :class:`~pathlearn.FormatError`
+        (naming the file) for anything wrong in it.
+        """
+        from ..robots.safety import Action
+
+        path, meta, data = _npzfile.read(path, _FORMAT, (FORMAT_VERSION,))
+        with _npzfile.reading(path):
+            runs = []
+            for i, r in enumerate(meta["runs"]):
+                unknown = set(r["arrays"]) - set(_RUN_ARRAYS)
+                if unknown or not {"command", "measured"} <= set(r["arrays"]):
+                    raise ValueError(f"run {i} lists the arrays {r['arrays']}, expected command, measured and some of {list(_RUN_ARRAYS[2:])}")
+                fields = {name: data[f"run{i}_{name}"] for name in r["arrays"]}
+                safety = tuple(
+                    (int(row), Action(str(kind), tuple(int(j) for j in joints), tuple(str(x) for x in reasons))) for row, kind, joints, reasons in r["safety"]
+                )
+                try:
+                    runs.append(Run(dt=r["dt"], lead_in=r["lead_in"], safety=safety, **fields))
+                except (TypeError, ValueError) as exc:
+                    raise ValueError(f"run {i}: {exc}") from None
+            history = []
+            for i, h in enumerate(meta["history"]):
+                update = Update(**{name: data[f"it{i}_update_{name}"] for name in _UPDATE_ARRAYS}) if h["update"] else None
+                cartesian = PathErrors(**{name: data[f"it{i}_cartesian_{name}"] for name in _ERROR_ARRAYS}) if h["cartesian"] else None
+                history.append(
+                    Iteration(
+                        index=int(h["index"]),
+                        accepted=bool(h["accepted"]),
+                        criterion=float(h["criterion"]),
+                        joint_mean=data[f"it{i}_joint_mean"],
+                        joint_max=data[f"it{i}_joint_max"],
+                        limited=tuple(str(x) for x in h["limited"]),
+                        update=update,
+                        cartesian=cartesian,
+                    )
+                )
+            best = meta["best_iteration"]
+            if len(runs) != len(history) or not runs:
+                raise ValueError(f"{len(runs)} runs and {len(history)} iterations, expected as many of each and at least one")
+            if not isinstance(best, int) or not 0 <= best < len(runs):
+                raise ValueError(f"best_iteration: expected an integer in 0..{len(runs) - 1}, got {best!r}")
+            return cls(runs=tuple(runs), history=tuple(history), best_iteration=best, stop_reason=str(meta["stop_reason"]))
