@@ -128,3 +128,27 @@ def test_a_path_file_is_left_as_it_was(tmp_path, write_csv, circle):
     before = path.read_bytes()
     pl.io.read_path(path, dt=0.004)
     assert path.read_bytes() == before
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_a_cartesian_path_written_reads_back(tmp_path, suffix):
+    t = np.arange(50) * 0.004
+    rotation = Rotation.from_rotvec(np.column_stack([np.sin(t), 0.3 * t, -t])).as_matrix()  # turning, every sign of qw
+    tcp = pl.paths.Path(dt=0.004, position=np.column_stack([np.cos(t), np.sin(t), t]), rotation=rotation, name="spiral")
+    out = pl.io.write_path(tmp_path / f"tcp{suffix}", tcp)
+    read = pl.io.read_path(out, dt=0.004)
+    assert read.kind == "cartesian" and read.resampled_from is None and read.source_rows == 50
+    np.testing.assert_array_equal(read.cartesian.position, tcp.position)
+    np.testing.assert_allclose(read.cartesian.rotation, rotation, atol=1e-15)
+
+
+def test_a_cartesian_path_file_has_the_documented_layout(tmp_path):
+    tcp = pl.paths.line((0.5, 0.0, 0.5), (0.6, 0.0, 0.5), 0.1, dt=0.01, settle=0.0)
+    out = pl.io.write_path(tmp_path / "line.csv", tcp)
+    lines = out.read_text().splitlines()
+    assert lines[0] == "time,x,y,z,qw,qx,qy,qz" and len(lines) == tcp.n_samples + 1
+    assert lines[1] == "0.0,0.5,0.0,0.5,0.0,1.0,0.0,0.0"  # the gripper downside: 180 degrees about x
+    with pytest.raises(FileExistsError, match="pass overwrite=True"):
+        pl.io.write_path(out, tcp)
+    with pytest.raises(TypeError, match="tcp_path: expected a pathlearn.paths.Path, got ndarray"):
+        pl.io.write_path(tmp_path / "other.csv", tcp.position)

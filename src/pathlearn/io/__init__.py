@@ -11,7 +11,8 @@
   (:mod:`.logs`).
 - :func:`read_path`: joint (``time, q_i``) or Cartesian (``time, x, y, z[, qw, qx, qy, qz]``)
   paths, resampled to the robot's period in a reported step (:class:`PathFile`);
-  :func:`write_commands`: ``time, command_i`` for a controller that replays files
+  :func:`write_commands`: ``time, command_i`` for a controller that replays files;
+  :func:`write_path`: a :class:`pathlearn.paths.Path` as ``time, x, y, z, qw, qx, qy, qz``
   (:mod:`.path_files`).
 - Tables are CSV or Parquet by the file's suffix (``.csv``, ``.parquet``, ``.pq``; Parquet needs
   ``pyarrow``, the extra ``pathlearn[parquet]``). ``columns=`` maps our column names to a file's
@@ -24,7 +25,7 @@
 from ._columns import parse_columns
 from ._tables import FORMATS, check_output
 from .logs import read_log, write_log
-from .path_files import PathFile, read_path, write_commands
+from .path_files import PathFile, read_path, write_commands, write_path
 from .robot_file import ManutecR3WithHome, RobotDescription, load_robot, read_robot
 
 __all__ = [
@@ -40,4 +41,5 @@ __all__ = [
     "read_robot",
     "write_commands",
     "write_log",
+    "write_path",
 ]

@@ -28,7 +28,7 @@ from ..paths import Path, orientation_matrix, resample, to_joints
 from ._columns import resolve_mapping
 from ._tables import Column, Table, check_jitter, distinct, flag, joint_columns, output_path, sample_period, write_table
 
-__all__ = ["PathFile", "QUATERNION_TOLERANCE", "read_path", "write_commands"]
+__all__ = ["PathFile", "QUATERNION_TOLERANCE", "read_path", "write_commands", "write_path"]
 
 #: A quaternion whose norm differs from 1 by more than this is refused (not an orientation).
 QUATERNION_TOLERANCE = 1e-3
@@ -307,4 +307,33 @@ def write_commands(path, commands, dt, *, degrees=False, columns=None, limits=No
     values = np.degrees(u) if degrees else u
     data = {names[0].name: np.arange(u.shape[0]) * dt}
     data.update({c.name: np.ascontiguousarray(values[:, i]) for i, c in enumerate(names[1:])})
+    return write_table(out, data, overwrite=overwrite)
+
+
+def write_path(path, tcp_path: Path, *, overwrite=False):
+    """Write a Cartesian path as ``time, x, y, z, qw, qx, qy, qz`` (s, m, unit quaternion scalar
+    first), the layout :func:`read_path` reads back (positions bit for bit in CSV, rotations to
+    1e-15).
+
+    Parameters
+    ----------
+    path : str or path, ending in ``.csv``, ``.parquet`` or ``.pq``
+    tcp_path : pathlearn.paths.Path, e.g. from :func:`pathlearn.paths.circle`
+    overwrite : bool, replace an existing file (default: refuse with ``FileExistsError``)
+
+    Returns
+    -------
+    pathlib.Path, the file written
+    """
+    from scipy.spatial.transform import Rotation
+
+    if not isinstance(tcp_path, Path):
+        raise TypeError(f"tcp_path: expected a pathlearn.paths.Path, got {type(tcp_path).__name__}")
+    out = output_path(path, overwrite=overwrite)
+    n = tcp_path.n_samples
+    xyzw = Rotation.from_matrix(np.broadcast_to(tcp_path.rotation, (n, 3, 3))).as_quat()
+    quat = np.where(xyzw[:, 3:] < 0, -xyzw, xyzw)  # one sign, scalar >= 0
+    data = {"time": np.arange(n) * tcp_path.dt}
+    data.update({name: np.ascontiguousarray(tcp_path.position[:, i]) for i, name in enumerate(_POSITION)})
+    data.update({name: np.ascontiguousarray(quat[:, i]) for name, i in zip(_QUATERNION, (3, 0, 1, 2))})
     return write_table(out, data, overwrite=overwrite)
