@@ -65,6 +65,14 @@ def test_commands_beyond_the_limits_are_brought_inside_and_the_notes_printed(cli
     np.testing.assert_array_equal(table[:, 1:], expected)
 
 
+def test_without_a_filter_the_commands_are_the_path_itself(cli, robot_file, inputs, tmp_path):
+    path, q, _, _ = inputs
+    out = tmp_path / "plain.csv"
+    code, stdout, err = cli("apply", path, "--robot", robot_file, "-o", out)
+    assert code == 0 and err == "" and "the path itself, without a filter" in stdout
+    np.testing.assert_array_equal(read_commands(out)[:, 1:], q)
+
+
 def test_a_path_at_another_period_is_resampled_and_says_so(cli, robot_file, inputs, tmp_path):
     _, _, ff_file, _ = inputs
     path, _ = write_path(tmp_path / "fine.csv", 0.004)

@@ -10,7 +10,8 @@ EPILOG = """\
 The path is a joint path (`time, q_1..q_n`, rad) or a Cartesian one (`time, x, y, z` in m,
 optional `qw, qx, qy, qz`; needs the robot file's kinematics), resampled to the robot's period.
 The filter's commands are brought inside the robot's limits (pl.learning.within_limits; what was
-changed is printed) and written as `time, command_1..command_n`.
+changed is printed) and written as `time, command_1..command_n`. Without --ff the commands are
+the path itself, uncorrected (to run it on the robot for comparison).
 
 example:
   pathlearn apply newpath.csv --ff ff.npz --robot robot.toml -o commands.csv
@@ -24,25 +25,28 @@ def run(args) -> int:
     from ..learning import within_limits
 
     bot = robot(args.robot)
-    with named("--ff"):
-        ff = pl.Feedforward.load(args.ff)
-    if abs(ff.command_dt_ - bot.dt) > 1e-12:
-        raise ValueError(f"--ff: {args.ff} was fitted at a command period of {ff.command_dt_ * 1e3:g} ms, the robot's is {bot.dt * 1e3:g} ms")
+    ff = None
+    if args.ff is not None:
+        with named("--ff"):
+            ff = pl.Feedforward.load(args.ff)
+        if abs(ff.command_dt_ - bot.dt) > 1e-12:
+            raise ValueError(f"--ff: {args.ff} was fitted at a command period of {ff.command_dt_ * 1e3:g} ms, the robot's is {bot.dt * 1e3:g} ms")
     q = joint_path(args.path, bot, degrees=args.degrees, robot_file=args.robot)
     from_rest = bool(getattr(bot, "starts_from_rest", False))
     bot.limits.check(q, bot.dt, name=f"{args.path}: the path", from_rest=from_rest)  # the path itself must be feasible
-    u, notes = within_limits(q, ff.apply(q), bot.limits, bot.dt, from_rest=from_rest)
+    u, notes = (q, []) if ff is None else within_limits(q, ff.apply(q), bot.limits, bot.dt, from_rest=from_rest)
     for note in notes:
         print(f"limits: {note}", file=sys.stderr)
     written = pl.io.write_commands(out, u, bot.dt, limits=bot.limits, overwrite=args.force)
-    print(f"wrote {written}: {u.shape[0]} commands every {bot.dt * 1e3:g} ms" + ("" if notes else ", within the limits as the filter gave them"))
+    how = "the path itself, without a filter" if ff is None else ("brought within the limits" if notes else "within the limits as the filter gave them")
+    print(f"wrote {written}: {u.shape[0]} commands every {bot.dt * 1e3:g} ms, {how}")
     return 0
 
 
 def add(sub, formatter) -> None:
     p = sub.add_parser("apply", help="commands for a new path from a fitted feedforward filter, within the limits", formatter_class=formatter, epilog=EPILOG)
     p.add_argument("path", help="the path (.csv, .parquet or .pq)")
-    p.add_argument("--ff", required=True, help="the fitted filter (Feedforward.save, .npz)")
+    p.add_argument("--ff", default=None, help="the fitted filter (Feedforward.save, .npz); without it the path itself")
     p.add_argument("--robot", required=True, help="the robot description (TOML)")
     p.add_argument("-o", "--output", required=True, help="the command file to write (.csv, .parquet or .pq)")
     p.add_argument("--degrees", action="store_true", help="the joint path's angles are in degrees")
