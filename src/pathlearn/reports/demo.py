@@ -14,7 +14,8 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from ..feedforward import Feedforward
-from ..identification import identify, training_motion
+from ..identification import JointModels, identify, training_motion
+from ..interfaces import Run
 from ..learning import learn_path, within_limits
 from ..metrics import path_errors
 from ..sim import ManutecR3
@@ -32,6 +33,67 @@ N_W = 7
 TABLE1_SPEED, TRAINING_SPEED = 375, 500
 
 
+def identify_model(robot, seed: int) -> JointModels:
+    """Stage 1: the identification experiment (a slow motion with excitation, seeded by ``seed``)
+    executed on ``robot`` and the joint models identified from it at :data:`LEARNING_PERIOD`."""
+    run = robot.execute(training_motion(robot, period=LEARNING_PERIOD, seed=seed))
+    return identify(run.command, run.measured, dt=run.dt, period=LEARNING_PERIOD)
+
+
+def learn_table1(robot, model: JointModels, iterations: int, *, progress: bool = True) -> LearnedPath:
+    """Stage 2: Table 1's circle at :data:`TABLE1_SPEED` learned for ``iterations`` iterations."""
+    q1 = ex.joint_path(robot, ex.TABLE1_PATH, TABLE1_SPEED)[1]
+    return LearnedPath(ex.TABLE1_PATH, TABLE1_SPEED, q1, learn_path(robot, q1, model, iterations=iterations, progress=progress))
+
+
+def learn_training_path(robot, model: JointModels, iterations: int, *, progress: bool = True) -> LearnedPath:
+    """Stage 4: Table 2's first path at :data:`TRAINING_SPEED`, the feedforward's training path, learned."""
+    q_train = ex.joint_path(robot, ex.TRAINING_PATH, TRAINING_SPEED)[1]
+    return LearnedPath(ex.TRAINING_PATH, TRAINING_SPEED, q_train, learn_path(robot, q_train, model, iterations=iterations, progress=progress))
+
+
+def fit_feedforward(training: LearnedPath, model: JointModels) -> Feedforward:
+    """The feedforward of eq. (4) (:data:`N_W` taps) fitted to the training path's learned commands."""
+    return Feedforward(n_w=N_W).fit(training.q_des, training.learned.commands, model=model)
+
+
+def _feedforward_run(robot, ff: Feedforward, q, label: str, limited: list) -> Run:
+    """``q`` executed with the feedforward's commands brought inside the limits; the notes go to ``limited``."""
+    u, notes = within_limits(q, ff.apply(q), robot.limits, robot.dt)
+    limited.extend(f"{label}: {note}" for note in notes)
+    return robot.execute(u)
+
+
+def _errors(kin, q, run, encoders=None) -> RunErrors:
+    """RunErrors of ``run`` against ``q``; ``encoders`` when learn_path already has them."""
+    return RunErrors(path_errors(kin, q, run.measured) if encoders is None else encoders, path_errors(kin, q, run.true))
+
+
+def table1_result(robot, learning: LearnedPath, ff: Feedforward, limited: list) -> Table1Result:
+    """Stage 5: Table 1 from its learning and one run of the circle with the feedforward."""
+    kin, q1, learned = robot.kinematics, learning.q_des, learning.learned
+    first = learned.runs[0]
+    return Table1Result(
+        learning=learning,
+        without=_errors(kin, q1, first, learned.history[0].cartesian),
+        commands=_errors(kin, q1, learned.best_run, learned.history[learned.best_iteration].cartesian),
+        feedforward=_errors(kin, q1, _feedforward_run(robot, ff, q1, "Table 1", limited)),
+        static_deflection_m=float(np.linalg.norm(kin.position(np.asarray(first.true)[0]) - kin.position(first.measured[0]))),
+    )
+
+
+def table2_rows(robot, ff: Feedforward, limited: list) -> tuple[Table2Row, ...]:
+    """Stage 6: every path of Table 2 at each of its speeds, without and with the feedforward."""
+    kin, rows = robot.kinematics, []
+    for name, (_, _, speeds) in ex.TABLE2_PATHS.items():
+        for speed in speeds:
+            q = ex.joint_path(robot, name, speed)[1]
+            without = _errors(kin, q, robot.execute(q))
+            with_ff = _errors(kin, q, _feedforward_run(robot, ff, q, f"{name} at {speed} mm/s", limited))
+            rows.append(Table2Row(name, speed, q, without, with_ff, diagnose(kin, q, with_ff.encoders)))
+    return tuple(rows)
+
+
 def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> DemoResult:
     """Run the paper (Tables 1-3) on the simulated robot.
 
@@ -42,21 +104,19 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
     progress : bool, print stages and progress bars to stderr
 
     Table 3 runs in a spawned process, which imports the caller's main module again: a script
-    that calls this needs the ``if __name__ == "__main__":`` guard.
+    that calls this needs the ``if __name__ == "__main__":`` guard. The stages are the functions
+    above, in this order, on one robot (``benchmarks/bench_seeds.py`` calls them too).
     """
     iterations = 5 if quick else 20
     robot = ManutecR3(seed=seed)
-    kin = robot.kinematics
     n_stages = 7
     # spawn: a fresh interpreter, whatever threads this one has; it loads the numba cache itself
     with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
         stage("", 1, n_stages, "identifying the joint models from a slow motion with excitation", progress)
-        ident_run = robot.execute(training_motion(robot, period=LEARNING_PERIOD, seed=seed))
-        model = identify(ident_run.command, ident_run.measured, dt=ident_run.dt, period=LEARNING_PERIOD)
+        model = identify_model(robot, seed)
 
         stage("", 2, n_stages, f"learning the commands of Table 1's circle ({iterations} iterations)", progress)
-        q1 = ex.joint_path(robot, ex.TABLE1_PATH, TABLE1_SPEED)[1]
-        table1_learning = LearnedPath(ex.TABLE1_PATH, TABLE1_SPEED, q1, learn_path(robot, q1, model, iterations=iterations, progress=progress))
+        table1_learning = learn_table1(robot, model, iterations, progress=progress)
 
         # started only now, when this process has compiled (and cached) the simulator's and the
         # learning's numba functions, so that a first run does not compile them twice
@@ -64,51 +124,27 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
         table3 = pool.submit(run_table3, model, parameters=robot.parameters, seed=seed, quick=quick, progress=False)
 
         stage("", 4, n_stages, f"training the feedforward on Table 2's first path ({iterations} iterations)", progress)
-        q_train = ex.joint_path(robot, ex.TRAINING_PATH, TRAINING_SPEED)[1]
-        training = LearnedPath(ex.TRAINING_PATH, TRAINING_SPEED, q_train, learn_path(robot, q_train, model, iterations=iterations, progress=progress))
-        ff = Feedforward(n_w=N_W).fit(q_train, training.learned.commands, model=model)
-        limited = []
-
-        def feedforward_run(q, label):
-            u, notes = within_limits(q, ff.apply(q), robot.limits, robot.dt)
-            limited.extend(f"{label}: {note}" for note in notes)
-            return robot.execute(u)
-
-        def errors(q, run, encoders=None):
-            """RunErrors of ``run`` against ``q``; ``encoders`` when learn_path already has them."""
-            return RunErrors(path_errors(kin, q, run.measured) if encoders is None else encoders, path_errors(kin, q, run.true))
+        training = learn_training_path(robot, model, iterations, progress=progress)
+        ff = fit_feedforward(training, model)
+        limited: list[str] = []
 
         stage("", 5, n_stages, "Table 1: without learning, modified commands, feedforward", progress)
-        learned1 = table1_learning.learned
-        first = learned1.runs[0]
-        table1 = Table1Result(
-            learning=table1_learning,
-            without=errors(q1, first, learned1.history[0].cartesian),
-            commands=errors(q1, learned1.best_run, learned1.history[learned1.best_iteration].cartesian),
-            feedforward=errors(q1, feedforward_run(q1, "Table 1")),
-            static_deflection_m=float(np.linalg.norm(kin.position(np.asarray(first.true)[0]) - kin.position(first.measured[0]))),
-        )
+        table1 = table1_result(robot, table1_learning, ff, limited)
 
         stage("", 6, n_stages, "Table 2: every path without and with the feedforward", progress)
-        table2 = []
-        for name, (_, _, speeds) in ex.TABLE2_PATHS.items():
-            for speed in speeds:
-                q = ex.joint_path(robot, name, speed)[1]
-                without = errors(q, robot.execute(q))
-                with_ff = errors(q, feedforward_run(q, f"{name} at {speed} mm/s"))
-                table2.append(Table2Row(name, speed, q, without, with_ff, diagnose(kin, q, with_ff.encoders)))
+        table2 = table2_rows(robot, ff, limited)
 
         stage("", 7, n_stages, "Table 3: waiting for the second process", progress)
         return DemoResult(
             seed=seed,
             quick=quick,
-            kinematics=kin,
+            kinematics=robot.kinematics,
             dt=robot.dt,
             model=model,
             table1=table1,
             training=training,
             feedforward=ff,
             limited=tuple(limited),
-            table2=tuple(table2),
+            table2=table2,
             table3=table3.result(),
         )
