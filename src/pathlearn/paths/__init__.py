@@ -6,13 +6,13 @@
 
 Paths are sampled at their own ``dt`` (the shape functions' default 0.008 s; pass the robot's
 ``dt``); ``to_joints`` returns a :class:`~pathlearn.TimeSeries` carrying it, and
-:func:`resample` changes it explicitly.
+:func:`resample` changes it explicitly; :func:`retime` runs a path slower or faster at its period.
 """
 
 from .joints import to_joints
 from .path import ORIENTATIONS, Path, concatenate, orientation_matrix, sampled
 from .profile import cycloidal_profile
-from .resample import resample
+from .resample import resample, retime
 from .shapes import PLANES, circle, corner_reach, line, rectangle
 
 __all__ = [
@@ -27,6 +27,7 @@ __all__ = [
     "orientation_matrix",
     "rectangle",
     "resample",
+    "retime",
     "sampled",
     "to_joints",
 ]

@@ -1,4 +1,5 @@
-"""Explicit resampling of paths and joint series to another period (never done implicitly)."""
+"""Explicit resampling of paths and joint series to another period (never done implicitly), and
+retiming (the same path run slower or faster at the same period)."""
 
 from __future__ import annotations
 
@@ -6,12 +7,12 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, Slerp
 
-from .._validation import as_signal, carried_period, check_dt, check_samples
+from .._validation import as_positive, as_signal, carried_period, check_dt, check_samples
 from ..errors import PeriodError
 from ..interfaces import TimeSeries
 from .path import Path
 
-__all__ = ["resample"]
+__all__ = ["resample", "retime"]
 
 
 def _new_times(n_samples: int, source_dt: float, dt: float) -> np.ndarray:
@@ -64,3 +65,42 @@ def resample(x, dt: float, *, source_dt: float | None = None):
     q = as_signal("x", x, min_samples=2)
     t_new = _new_times(q.shape[0], source, dt)
     return TimeSeries(CubicSpline(np.arange(q.shape[0]) * source, q, axis=0)(t_new), dt)
+
+
+def retime(x, speed_scale: float):
+    """The same path run at ``speed_scale`` times its speed, sampled at its own period.
+
+    The time axis is stretched by ``1 / speed_scale`` (``speed_scale < 1``: slower and longer;
+    :attr:`pathlearn.LearnResult.speed_scale` says how much slower a path must run for its
+    learned commands to fit the robot's speed and acceleration limits), then the path is
+    resampled at its period as :func:`resample` does: the positions through a cubic spline, the
+    orientations by slerp, the last sample held where the new span is not a whole number of
+    periods. Speeds scale by ``speed_scale``, accelerations by ``speed_scale²``; the geometry
+    (the positions visited) stays.
+
+    Parameters
+    ----------
+    x : Path, or (n_samples, n_joints) TimeSeries
+        A Cartesian path, or joint angles that carry their period (e.g. from
+        :func:`~pathlearn.paths.to_joints`).
+    speed_scale : float, > 0
+
+    Returns
+    -------
+    Path (for a Path) or TimeSeries ``(n_new, n_joints)`` at the same period, where
+    ``n_new = ceil((n_samples - 1) / speed_scale) + 1``.
+
+    Examples
+    --------
+    >>> learned = pl.learn_path(robot, q_des, model)  # doctest: +SKIP
+    >>> if learned.speed_scale < 1:  # doctest: +SKIP
+    ...     q_des = pl.paths.retime(q_des, learned.speed_scale)
+    ...     learned = pl.learn_path(robot, q_des, model)
+    """
+    scale = as_positive("speed_scale", speed_scale)
+    if isinstance(x, Path):
+        return resample(Path(dt=x.dt / scale, position=x.position, rotation=x.rotation, name=x.name), x.dt)
+    dt = carried_period(x)
+    if dt is None:
+        raise ValueError("x: expected a Path or a TimeSeries carrying its period, got a bare array (wrap it: pathlearn.TimeSeries(q, dt))")
+    return resample(np.asarray(x), dt, source_dt=dt / scale)
