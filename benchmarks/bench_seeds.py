@@ -11,9 +11,10 @@ worst row against the paper, how many of the 28 learning figures (Table 1's two 
 nine each, and Table 2's ten feedforward rows) are above the paper's, the learner's runs and what
 it did beyond the plain step; then the mean and the worst over the seeds.
 
-``--identify default``: the model from ``pl.identify(u, y, dt=...)`` on the same identification
+``--identify default``: the model from ``pl.identify(u, y, dt=...)`` on the demo's identification
 run without expert arguments (the learning then runs at the period identify chose) instead of the
-demo's ``period=0.016``.
+demo's ``period=0.016``; ``--identify default-motion``: the same on ``training_motion(robot)``
+with its defaults.
 """
 
 from __future__ import annotations
@@ -43,7 +44,8 @@ def _seeds(text: str) -> list[int]:
 def _model(robot, seed: int, how: str):
     if how == "demo":
         return demo.identify_model(robot, seed)
-    run = robot.execute(training_motion(robot, period=demo.LEARNING_PERIOD, seed=seed))
+    period = demo.LEARNING_PERIOD if how == "default" else None  # the demo's run, or training_motion's defaults
+    run = robot.execute(training_motion(robot, period=period, seed=seed))
     return pl.identify(run.command, run.measured, dt=run.dt)
 
 
@@ -89,10 +91,17 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", default="0-9", help="e.g. 0-9 or 0,3,5-7 (default 0-9)")
     parser.add_argument("--quick", action="store_true", help="5 learning iterations instead of 20")
-    parser.add_argument("--identify", choices=("demo", "default"), default="demo", help="the demo's period=0.016 model, or identify's defaults")
+    parser.add_argument(
+        "--identify", choices=("demo", "default", "default-motion"), default="demo", help="the demo's period=0.016 model, or identify's defaults"
+    )
     args = parser.parse_args(argv)
     iterations = 5 if args.quick else 20
-    print(f"{iterations} iterations, model: {'period=0.016 (the demo)' if args.identify == 'demo' else 'pl.identify defaults'}")
+    how = {
+        "demo": "period=0.016 (the demo)",
+        "default": "pl.identify defaults on the demo's run",
+        "default-motion": "pl.identify defaults on training_motion defaults",
+    }
+    print(f"{iterations} iterations, model: {how[args.identify]}")
     print("paper: Table 1 learned commands pose/path/trailing 0.069/0.046/0.051 mm, feedforward 0.216 mm; Table 2 per row")
     head = f"{'seed':>4} {'model':>5} {'n_g':<22} {'T1 learned pose/path/trail mm':>29} {'worst joint':>12} {'T1 ff':>6} {'train':>6} {'T2 mean':>7} {'T2 worst':>10} {'above':>5} {'runs':>6} {'acts':>5} {'s':>5}"
     print(head)

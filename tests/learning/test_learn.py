@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -278,3 +280,73 @@ def test_an_interruption_after_some_runs_carries_them():
     kept = info.value.learned
     assert len(kept.runs) == len(kept.history) == 3 and kept.stop_reason == "stopped: KeyboardInterrupt: "
     assert kept.history[kept.best_iteration].criterion == min(h.criterion for h in kept.history)
+
+
+def test_a_model_that_cannot_correct_a_joint_is_refined_from_the_runs():
+    # joint 0's model has a zero at 3 Hz, the frequency of the path's wiggle: its inverse asks
+    # for huge corrections there (before refinement from the runs, it stalled at 140x the floor)
+    notched = JointModels(dt=0.008, command_dt=0.008, n_t=N_T, g=(np.r_[0.5, np.zeros(20), 0.5], G_TRUE[1]), g0=[0.0, 0.0], noise_std=[NOISE, NOISE])
+    q = _path()
+    robot = _Recorder(_plant())
+    res = pl.learn_path(robot, q, notched, iterations=10, progress=False)
+    assert np.all(_rms(q - res.best_run.measured) < 1.3 * FLOOR)
+    acts = [(h.index, a) for h in res.history for a in h.actions]
+    assert acts and acts[0][1].startswith("joint 0 stalled at") and "model refined from runs 0-" in acts[0][1]
+    assert all(not h.actions for h in res.history[: acts[0][0]])
+    assert res.best_iteration == int(np.argmin([h.criterion for h in res.history]))  # never worse than the best run
+    assert len(robot.sent) == len(res.runs) and res.speed_scale == 1.0
+
+
+def test_a_joint_at_its_noise_level_is_left_alone(long_run):
+    _, res = long_run
+    assert all(not h.actions for h in res.history) and res.speed_scale == 1.0 and "noise level" not in res.stop_reason
+
+
+def test_limits_that_hold_learning_back_give_the_speed_scale_that_frees_it():
+    q = pl.TimeSeries(_path(), 0.008)
+    acc = np.array([_peak_acceleration(q)[0] / 0.9, 1000.0])  # the path at 90 % of joint 0's acceleration limit
+    limits = pl.JointLimits([-3.0, -3.0], [3.0, 3.0], [10.0, 10.0], acc)
+    robot = _Recorder(_plant(limits=limits))
+    res = pl.learn_path(robot, q, _model_with_error(), iterations=20, progress=False)
+    assert _rms(q - res.best_run.measured)[0] > 30 * FLOOR  # stalled far above the floor
+    assert 0.5 < res.speed_scale < 1.0
+    assert "the joint limits hold the learning back: joint 0 would need" in res.stop_reason and "acceleration limit" in res.stop_reason
+    assert f"at speed_scale {res.speed_scale:.3g} (pathlearn.paths.retime" in res.stop_reason
+    slower = pl.paths.retime(q, res.speed_scale)
+    again = pl.learn_path(_Recorder(_plant(limits=limits)), slower, _model_with_error(), iterations=20, progress=False)
+    assert np.all(_rms(slower - again.best_run.measured) < 1.3 * FLOOR) and again.speed_scale == 1.0
+    assert len(robot.sent) == len(res.runs)  # every command sent passed robot.limits.check
+
+
+class _Narrower:
+    """The simulated r3 behind tighter acceleration limits (a planner's path close to them)."""
+
+    def __init__(self, robot, acceleration):
+        self.robot, self.limits = robot, dataclasses.replace(robot.limits, acceleration=acceleration)
+        self.n_joints, self.dt, self.resolution, self.kinematics, self.noise_std = robot.n_joints, robot.dt, robot.resolution, robot.kinematics, robot.noise_std
+
+    def execute(self, commands):
+        self.limits.check(commands, self.dt)
+        return self.robot.execute(commands)
+
+
+def test_r3_circle_at_73_percent_of_an_acceleration_limit_learns_once_retimed():
+    r3 = pl.sim.ManutecR3(seed=0)
+    ident = r3.execute(pl.training_motion(r3, period=0.016, seed=0))
+    model = pl.identify(ident.command, ident.measured, dt=ident.dt, period=0.016)
+    path = pl.paths.circle((0.8, 0.0, 0.8), 0.25, 0.375, plane="horizontal", orientation="downside")
+    q0 = np.radians([0.0, 20.0, 70.0, 0.0, 90.0, 0.0])
+    q = pl.paths.to_joints(path, r3.kinematics, q0=q0, limits=r3.limits)
+    acc = np.array(r3.limits.acceleration)
+    acc[1] = _peak_acceleration(q)[1] / 0.73  # joint 1's path at 73 % of its acceleration limit
+    robot = _Narrower(r3, acc)
+    res = pl.learn_path(robot, q, model, progress=False)
+    first, best = res.history[0].cartesian.pose_mean, res.history[res.best_iteration].cartesian.pose_mean
+    assert first / best < 100  # the limits hold it back (about 60x, to 0.4 mm)
+    assert "the joint limits hold the learning back: joint 1 would need" in res.stop_reason and 0.6 < res.speed_scale < 0.9
+    slower = pl.paths.to_joints(pl.paths.retime(path, res.speed_scale), r3.kinematics, q0=q0, limits=robot.limits)
+    again = pl.learn_path(robot, slower, model, progress=False)
+    floor = r3.resolution / np.sqrt(12)
+    moving = np.ptp(slower, axis=0) > 0
+    assert np.all(_rms(slower - again.best_run.measured)[moving] < 3 * floor[moving])  # at the encoders' noise level
+    assert again.speed_scale == 1.0 and again.history[again.best_iteration].cartesian.pose_mean < 0.03e-3

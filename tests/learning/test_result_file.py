@@ -21,6 +21,7 @@ def _learned_plant() -> pl.LearnResult:
 
 def assert_same(a: pl.LearnResult, b: pl.LearnResult) -> None:
     assert (b.best_iteration, b.stop_reason, len(b.runs), len(b.history)) == (a.best_iteration, a.stop_reason, len(a.runs), len(a.history))
+    assert b.speed_scale == a.speed_scale and isinstance(b.speed_scale, float)
     for ra, rb in zip(a.runs, b.runs):
         assert (rb.dt, rb.lead_in, rb.safety) == (ra.dt, ra.lead_in, ra.safety)
         for name in ("command", "measured", "true", "wrench", "received", "latency", "late", "missed", "sequence"):
@@ -30,7 +31,7 @@ def assert_same(a: pl.LearnResult, b: pl.LearnResult) -> None:
                 np.testing.assert_array_equal(vb, va, err_msg=name)
                 assert vb.dtype == va.dtype and vb.dt == va.dt and not vb.flags.writeable, name
     for ha, hb in zip(a.history, b.history):
-        assert (hb.index, hb.accepted, hb.criterion, hb.limited) == (ha.index, ha.accepted, ha.criterion, ha.limited)
+        assert (hb.index, hb.accepted, hb.criterion, hb.limited, hb.actions) == (ha.index, ha.accepted, ha.criterion, ha.limited, ha.actions)
         np.testing.assert_array_equal(hb.joint_mean, ha.joint_mean)
         np.testing.assert_array_equal(hb.joint_max, ha.joint_max)
         for part, names in (("update", ("noise_std", "prior_std", "smoothness", "step")), ("cartesian", ("joint", "pose", "path", "trailing"))):
@@ -85,6 +86,30 @@ def test_controller_fields_and_safety_actions_round_trip(tmp_path):
     assert isinstance(back.runs[0].safety[1][1], Action)
 
 
+def test_actions_and_speed_scale_round_trip_and_version_1_files_read(tmp_path):
+    import json
+
+    run = pl.Run(dt=0.008, command=np.zeros((3, 1)), measured=np.zeros((3, 1)))
+    first = pl.learning.Iteration(0, True, 2.0, np.zeros(1), np.zeros(1), (), None, None)
+    it = pl.learning.Iteration(1, True, 1.0, np.zeros(1), np.zeros(1), (), None, None, ("joint 0 stalled: model refined", "second"))
+    result = pl.LearnResult(runs=(run, run), history=(first, it), best_iteration=1, stop_reason="done; the joint limits hold", speed_scale=0.8125)
+    path = result.save(tmp_path / "acts.npz")
+    back = pl.LearnResult.load(path)
+    assert_same(result, back)
+    assert back.history[1].actions == ("joint 0 stalled: model refined", "second") and back.speed_scale == 0.8125
+    with np.load(path) as data:  # the same file as version 1 wrote it: no actions, no speed_scale
+        arrays = {k: data[k] for k in data.files}
+    meta = json.loads(str(arrays["metadata"]))
+    meta["format_version"] = 1
+    del meta["speed_scale"]
+    for h in meta["history"]:
+        del h["actions"]
+    arrays["metadata"] = np.array(json.dumps(meta))
+    np.savez(tmp_path / "v1.npz", **arrays)
+    old = pl.LearnResult.load(tmp_path / "v1.npz")
+    assert old.speed_scale == 1.0 and all(h.actions == () for h in old.history) and old.stop_reason == result.stop_reason
+
+
 @pytest.mark.parametrize(
     "edit, match",
     [
@@ -92,6 +117,10 @@ def test_controller_fields_and_safety_actions_round_trip(tmp_path):
         (lambda m: {**m, "history": []}, "1 runs and 0 iterations"),
         (lambda m: {**m, "runs": [{**m["runs"][0], "arrays": ["command"]}]}, "run 0 lists the arrays"),
         (lambda m: {**m, "runs": [{**m["runs"][0], "dt": -1}]}, "run 0: dt"),
+        (lambda m: {**m, "speed_scale": 1.5}, r"speed_scale: expected a number in \(0, 1\], got 1.5"),
+        (lambda m: {**m, "speed_scale": "0.5"}, "speed_scale: expected a number"),
+        (lambda m: {**{k: v for k, v in m.items() if k != "speed_scale"}}, "the key 'speed_scale' is missing"),
+        (lambda m: {**m, "history": [{**m["history"][0], "actions": None}]}, "NoneType"),
     ],
 )
 def test_inconsistent_files_are_format_errors_naming_the_file(tmp_path, edit, match):

@@ -9,8 +9,8 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from .._validation import as_count, as_positive, as_signal, as_stride, as_vector, check_period
-from ..errors import PeriodError, ShapeError
-from ..identification import JointModels
+from ..errors import ExcitationError, PeriodError, ShapeError
+from ..identification import JointModels, refine
 from ..interfaces import PositionControlledRobot, Run
 from ..metrics import path_errors
 from .inverse_kalman import choose_prior
@@ -23,6 +23,18 @@ __all__ = ["learn_path"]
 _PROGRESS = 0.01
 #: Line-search factors below this stop learning (the model no longer points downhill).
 _MIN_STEP = 2.0**-8
+#: A joint is above its noise level when its rms error exceeds this many times the rms of what
+#: its encoders add (quantization and noise).
+_ABOVE_NOISE = 3.0
+#: Share of a joint's error the model must explain (``1 - σ²/mean(e²)``, σ the noise level of
+#: maximum evidence); below it the model cannot make the correction the error needs.
+_MIN_EXPLAINED = 0.5
+#: Share of the limits a retimed path may use (:attr:`LearnResult.speed_scale`): room for the
+#: learning's last corrections.
+_SCALE_MARGIN = 0.95
+#: Nats of log evidence by which a model refined from the runs must explain a joint's error
+#: better than the current model to replace it (20:1 odds).
+_EVIDENCE_MARGIN = 3.0
 
 
 def _corrections(error: np.ndarray, model: JointModels, stride: int, starts: list) -> list:
@@ -44,6 +56,49 @@ def _checked_run(robot, run, commands: np.ndarray) -> Run:
     if run.measured.shape != commands.shape:
         raise ShapeError(f"{who}: execute() returned measured of shape {run.measured.shape} for commands of shape {commands.shape}")
     return run
+
+
+def _with_joint(model: JointModels, other: JointModels, j: int) -> JointModels:
+    """``model`` with joint ``j``'s dead time, taps, noise level and selection taken from ``other``."""
+
+    def take(mine, theirs):
+        return tuple(theirs[k] if k == j else mine[k] for k in range(len(mine)))
+
+    noise = np.array(model.noise_std)
+    noise[j] = other.noise_std[j]
+    return JointModels(
+        dt=model.dt,
+        command_dt=model.command_dt,
+        n_t=take(model.n_t, other.n_t),
+        g=take(model.g, other.g),
+        g0=model.g0,
+        noise_std=noise,
+        selection=take(model.selection, other.selection) if model.selection and other.selection else model.selection,
+        joint_names=model.joint_names,
+    )
+
+
+def _explained(choice, e: np.ndarray) -> float:
+    """Share of the errors ``e`` (model period) that the correction of ``choice`` explains."""
+    power = float(np.mean(e**2))
+    return 1.0 - choice.noise_std**2 / power if power > 0 else 1.0
+
+
+def _needed_scale(want: np.ndarray, limits, dt: float, joints: list[int], from_rest: bool) -> dict[int, tuple[float, str, float]]:
+    """For each of ``joints``: (speed scale at which ``want`` fits the limits, the limit that
+    decides, how many times that limit ``want`` needs). Speeds scale with the path's speed scale
+    ``s``, accelerations with ``s²`` (a correction's higher derivatives faster still), so
+    ``s = margin · min(1 / speed ratio, 1 / sqrt(acceleration ratio))``."""
+    u = np.vstack([want[:1], want]) if from_rest else np.asarray(want)
+    out: dict[int, tuple[float, str, float]] = {}
+    for order, rate, _ in limits.rates(u, dt):
+        limit = limits.speed if order == 1 else limits.acceleration
+        ratio = np.max(np.abs(rate), axis=0) / limit
+        for j in joints:
+            scale = min(1.0, _SCALE_MARGIN * float(ratio[j]) ** (-1.0 / order))
+            if j not in out or scale < out[j][0]:
+                out[j] = (scale, "speed" if order == 1 else "acceleration", float(ratio[j]))
+    return out
 
 
 def _to_command_grid(du: np.ndarray, n_samples: int, stride: int) -> np.ndarray:
@@ -79,13 +134,26 @@ def learn_path(
       every trial starts from the best commands, so a wrong direction is a line search rather
       than a divergence; the result is never worse than the best run;
     - optionally an explicit zero-phase Butterworth Q-filter (``q_cutoff``) on the total
-      correction.
+      correction;
+    - a joint that stalls above its noise level (rms error above 3x what its encoders add,
+      ``robot.resolution / √12`` and ``robot.noise_std`` if it has one) is looked at: its error
+      did not fall in a trial, or the model explains less than half of it. If the speed or
+      acceleration limits reduced its last correction, the limits are the reason and the model
+      is kept. Otherwise the prior is searched afresh and the joint's model is refined from
+      every run so far (:func:`pathlearn.identification.refine`: every learning run is
+      identification data; the dead time and a longer impulse response chosen again); whichever
+      explains the best run's error better by 3 nats of evidence replaces the joint's model and
+      its step restarts at 1. What was seen and done is in ``Iteration.actions``.
 
     Every trial is checked with ``robot.limits.check`` before it is sent: corrections beyond
     ``max_deviation`` and positions beyond the limits are clamped, and where the speed or
     acceleration limits would be exceeded the step is halved locally (tapering back to the full
     step within a few samples) until they hold, a joint without any room keeping its best
-    commands; each such action is reported in ``Iteration.limited``. Commands that no measurement
+    commands; each such action is reported in ``Iteration.limited``. When these limits hold a
+    joint above its noise level at the end, the stop reason says so in plain words and
+    ``LearnResult.speed_scale`` (< 1) is the speed at which the commands the learning would send
+    next fit (speeds scale with it, accelerations with its square; 95 % of the limits): run the
+    path that much slower (:func:`pathlearn.paths.retime`) and learn it again. Commands that no measurement
     in the run can see (the last ``n_t + 1`` model samples) hold the last estimated correction. A
     model identified at a multiple of ``robot.dt`` learns on its own grid; its corrections are
     interpolated linearly to the command period.
@@ -159,36 +227,103 @@ def learn_path(
         raise TypeError(f"kinematics: expected a pathlearn.kinematics.Kinematics (with position(q)), got {type(kinematics).__name__}")
     resolution = as_vector("robot.resolution", robot.resolution, size=n, item="joint")
     noise = np.maximum.reduce([model.noise_std, resolution / np.sqrt(12.0), np.full(n, 1e-12)])
+    robot_noise = as_vector("robot.noise_std", getattr(robot, "noise_std", 0.0), size=n, item="joint")
+    floor = np.maximum(np.hypot(resolution / np.sqrt(12.0), robot_noise), 1e-12)  # rms of what the encoders add
     trials = Corrector(q_des, robot.limits, robot.dt, max_dev, q_cutoff, from_rest=from_rest)
 
     runs: list[Run] = []
     history: list[Iteration] = []
 
-    def record(commands, best_crit, limited, update):
+    def record(commands, best_crit, limited, update, actions):
         run = _checked_run(robot, robot.execute(commands), commands)
         err = q_des - run.measured
         crit = float(np.sum(np.mean(err**2, axis=0) / noise**2))
         cart = path_errors(kinematics, q_des, run.measured) if kinematics is not None else None
         accepted = crit < best_crit
         runs.append(run)
-        history.append(Iteration(len(history), accepted, crit, np.mean(np.abs(err), axis=0), np.max(np.abs(err), axis=0), limited, update, cart))
+        history.append(Iteration(len(history), accepted, crit, np.mean(np.abs(err), axis=0), np.max(np.abs(err), axis=0), limited, update, cart, actions))
         return err, crit, accepted
 
-    best_err, best_crit, _ = record(q_des, np.inf, (), None)
+    best_err, best_crit, _ = record(q_des, np.inf, (), None, ())
     best, reference, since_progress = 0, best_crit, 0
     step = np.ones(n)
+    current = model  # the model the corrections are computed with; joints refined from the runs replace theirs
     choices: list = [None] * n  # PriorChoice of each joint once the first correction is made
     du = None  # correction from the best run, recomputed when the best changes
+    refined_at = [1] * n  # number of runs when each joint's model was last refined (new data: more runs)
+    bound = np.zeros(n, dtype=bool)  # joints whose step the speed/acceleration limits reduced in the last trial
+    told_bound = np.zeros(n, dtype=bool)
+    suspects: dict[int, str] = {}  # joints whose error did not fall in the last trial -> why they are looked at
+
+    def rms_best(j: int) -> float:
+        return float(np.sqrt(np.mean(best_err[:, j] ** 2)))
+
+    def look_at(stalled: dict[int, str]) -> tuple[list[int], list[str]]:
+        """Joints above their noise level whose error the learning does not bring down
+        (``stalled``: joint -> what was seen), and why: the search for the prior stuck (it is
+        searched afresh), or the model wrong (refined from every run so far). What explains the
+        best run's error better by ``_EVIDENCE_MARGIN`` replaces the joint's model and choice.
+        Returns (joints whose correction changed, notes)."""
+        nonlocal current
+        changed, notes = [], []
+        for j, seen in sorted(stalled.items()):
+            e = best_err[::stride, j]
+            level = f"joint {j} stalled at {rms_best(j) * 1e3:.3g} mrad rms, {rms_best(j) / floor[j]:.0f}x its noise level ({seen})"
+            if bound[j]:  # the limits, not the model: nothing to refine
+                if not told_bound[j]:
+                    told_bound[j] = True
+                    notes.append(f"{level}: its speed/acceleration limits reduced the last correction; the model is kept")
+                continue
+            old = choices[j]
+            options = [("the prior searched afresh", current, choose_prior(e, current.g[j], current.n_t[j]))]
+            why = ""
+            if len(runs) > refined_at[j]:  # a run since the last refinement: new data for the model
+                refined_at[j] = len(runs)
+                try:
+                    candidate = refine(current, [r.command for r in runs], [r.measured for r in runs], reference=best, joints=(j,))
+                except (ExcitationError, ShapeError) as exc:
+                    why = f"; no model can be refined from the runs ({exc})"
+                else:
+                    what = f"model refined from runs 0-{len(runs) - 1} (n_t {current.n_t[j]} -> {candidate.n_t[j]}, n_g {current.n_g[j]} -> {candidate.n_g[j]})"
+                    for start in (old, None):
+                        options.append((what, candidate, choose_prior(e, candidate.g[j], candidate.n_t[j], start=start)))
+            what, model_j, choice = max(options, key=lambda option: option[2].log_evidence)
+            gain = choice.log_evidence - old.log_evidence
+            if gain > _EVIDENCE_MARGIN:
+                if model_j is not current:
+                    current = _with_joint(current, model_j, j)
+                choices[j] = choice
+                step[j] = 1.0
+                changed.append(j)
+                notes.append(
+                    f"{level}: {what}, explains {100 * max(_explained(choice, e), 0.0):.0f} % of the error (log evidence {gain:+.0f}); step reset to 1"
+                )
+            else:
+                notes.append(f"{level}: neither a fresh prior search nor a model refined from the runs explains it better{why}; step {step[j]:g}")
+        return changed, notes
+
     stop_reason = f"{iterations} iterations done"
     try:
         with tqdm(total=iterations, desc="learn_path", unit="run", disable=not progress) as bar:
             for _ in range(iterations):
+                actions: list[str] = []
                 if du is None:
-                    choices = _corrections(best_err, model, stride, choices)
+                    choices = _corrections(best_err, current, stride, choices)
                     du = np.stack([_to_command_grid(c.du, q_des.shape[0], stride) for c in choices], axis=1)
+                    for j in range(n):  # a model that explains little of an error above the noise cannot correct it
+                        share = _explained(choices[j], best_err[::stride, j])
+                        if rms_best(j) > _ABOVE_NOISE * floor[j] and share < _MIN_EXPLAINED:
+                            suspects.setdefault(j, f"the model explains {100 * max(share, 0.0):.0f} % of its error")
+                if suspects:
+                    changed, actions = look_at(suspects)
+                    suspects = {}
+                    if changed:
+                        du = du.copy()
+                        for j in changed:
+                            du[:, j] = _to_command_grid(choices[j].du, q_des.shape[0], stride)
                 # eq. (3): u_new = u + step · Δu from the best commands u, per joint step, then made
                 # feasible (clamped, or the step reduced locally) for the limits and max_deviation
-                trial, notes = trials.make(runs[best].command, step * du)
+                trial, notes, bound = trials.make(runs[best].command, step * du)
                 if trial is None:
                     stop_reason = notes[-1]
                     break
@@ -196,10 +331,13 @@ def learn_path(
                     noise_std=np.array([c.noise_std for c in choices]),
                     prior_std=np.array([c.prior_std for c in choices]),
                     smoothness=np.array([c.smoothness for c in choices]),
-                    step=step,
+                    step=step.copy(),
                 )
-                err, crit, accepted = record(trial, best_crit, notes, update)
+                err, crit, accepted = record(trial, best_crit, notes, update, tuple(actions))
                 fell = np.mean(err**2, axis=0) < np.mean(best_err**2, axis=0)
+                for j in map(int, np.nonzero(~fell)[0]):
+                    if rms_best(j) > _ABOVE_NOISE * floor[j]:
+                        suspects[j] = "its error did not fall in the last trial"
                 step = np.where(fell, np.minimum(2.0 * step, 1.0), 0.5 * step)
                 if accepted:
                     best, best_err, best_crit, du = len(runs) - 1, err, crit, None
@@ -218,4 +356,26 @@ def learn_path(
     except (Exception, KeyboardInterrupt) as exc:  # nothing is lost: the runs so far ride on the error
         exc.learned = LearnResult(tuple(runs), tuple(history), best, f"stopped: {type(exc).__name__}: {exc}")  # type: ignore[union-attr]
         raise
-    return LearnResult(runs=tuple(runs), history=tuple(history), best_iteration=best, stop_reason=stop_reason)
+    above = [j for j in range(n) if rms_best(j) > _ABOVE_NOISE * floor[j]]
+    speed_scale, held = 1.0, [j for j in above if bound[j]]
+    if held:  # what the learning would send next, unreduced: which speed scale makes it fit
+        if du is None:
+            choices = _corrections(best_err, current, stride, choices)
+            du = np.stack([_to_command_grid(c.du, q_des.shape[0], stride) for c in choices], axis=1)
+        needs = {j: need for j, need in _needed_scale(runs[best].command + du, robot.limits, robot.dt, held, from_rest).items() if need[0] < 1.0}
+        if needs:
+            speed_scale = min(need[0] for need in needs.values())
+            parts = [
+                f"joint {j} would need {ratio:.2g}x its {limit} limit (its error stays at {rms_best(j) * 1e3:.3g} mrad rms)"
+                for j, (_, limit, ratio) in sorted(needs.items())
+            ]
+            stop_reason += (
+                f"; the joint limits hold the learning back: {', '.join(parts)} to follow this path; run it slower: "
+                f"at speed_scale {speed_scale:.3g} (pathlearn.paths.retime, {1 / speed_scale:.3g}x the duration) the commands fit"
+            )
+            above = [j for j in above if j not in needs]
+    if above:
+        stop_reason += "; above their noise level: " + ", ".join(
+            f"joint {j} at {rms_best(j) * 1e3:.3g} mrad rms ({rms_best(j) / floor[j]:.0f}x)" for j in above
+        )
+    return LearnResult(runs=tuple(runs), history=tuple(history), best_iteration=best, stop_reason=stop_reason, speed_scale=speed_scale)

@@ -65,9 +65,10 @@ class Corrector:
     def make(self, base: np.ndarray, change: np.ndarray):
         """Commands ``base + change`` made feasible, ``base`` being feasible commands.
 
-        Returns (commands, notes), or (None, notes) when no joint can move without leaving the
-        limits. A joint that still does not fit after the local halvings keeps ``base`` (the
-        limits are per joint).
+        Returns (commands, notes, bound), or (None, notes, bound) when no joint can move without
+        leaving the limits; ``bound`` (n_joints,) bool marks the joints whose change was reduced
+        or dropped for the speed/acceleration limits. A joint that still does not fit after the
+        local halvings keeps ``base`` (the limits are per joint).
         """
         correction, local = base - self.nominal, np.ones_like(change)
         touched = np.zeros(change.shape, dtype=bool)
@@ -84,7 +85,7 @@ class Corrector:
             stuck = np.asarray(bad.any(axis=0))
             local[:, stuck] = 0.0
             if not np.any(local * change):
-                return None, [f"no step fits the speed/acceleration limits on joints {_joints(bad)}"]
+                return None, [f"no step fits the speed/acceleration limits on joints {_joints(bad)}"], touched.any(axis=0)
             u, clamps = self._build(correction + local * change)
             notes.append(f"joints {_joints(stuck[None])} kept at the base commands: no step fits their speed/acceleration limits")
         if touched.any():
@@ -92,10 +93,11 @@ class Corrector:
             notes.append(
                 f"correction reduced up to {2**halving}x near samples {rows.min()}-{rows.max()} of joints {_joints(touched)} for the speed/acceleration limits"
             )
+        bound = touched.any(axis=0)
         try:  # the limits' own check decides
-            return self.limits.check(u, self.dt, name="corrected commands", from_rest=self.from_rest), clamps + notes
+            return self.limits.check(u, self.dt, name="corrected commands", from_rest=self.from_rest), clamps + notes, bound
         except LimitError as err:
-            return None, [str(err)]
+            return None, [str(err)], bound
 
 
 def within_limits(nominal, commands, limits: JointLimits, dt: float, *, max_deviation=None, from_rest: bool = False) -> tuple[np.ndarray, tuple[str, ...]]:
@@ -139,5 +141,5 @@ def within_limits(nominal, commands, limits: JointLimits, dt: float, *, max_devi
     max_dev = None if max_deviation is None else as_vector("max_deviation", max_deviation, size=limits.n_joints, item="joint")
     if max_dev is not None and np.any(max_dev <= 0):
         raise ValueError(f"max_deviation: expected positive values, got {max_dev}")
-    u, notes = Corrector(nominal, limits, dt, max_dev, from_rest=from_rest).make(nominal, commands - nominal)
+    u, notes, _ = Corrector(nominal, limits, dt, max_dev, from_rest=from_rest).make(nominal, commands - nominal)
     return (TimeSeries(nominal if u is None else u, dt), tuple(notes))

@@ -14,7 +14,8 @@ from ..metrics import PathErrors
 
 __all__ = ["LearnResult", "Iteration", "Update"]
 
-FORMAT_VERSION = 1
+#: 2: ``Iteration.actions`` and ``LearnResult.speed_scale`` (version 1 files read with none and 1.0).
+FORMAT_VERSION = 2
 _FORMAT = "pathlearn.LearnResult"
 #: The arrays of a Run a file may hold (``command`` and ``measured`` always).
 _RUN_ARRAYS = ("command", "measured", "true", "wrench", "received", "latency", "late", "missed", "sequence")
@@ -73,6 +74,10 @@ class Iteration:
     update : Update or None (for index 0)
     cartesian : PathErrors or None, Cartesian errors of the measured positions when kinematics
         are known
+    actions : tuple of str, what the learner did before this trial because a joint stalled above
+        its noise level (its error did not fall, or the model explained little of it): the model
+        refined from the runs so far (dead time, number of taps, how much of the error it
+        explains) and the step reset, or why the model was kept; empty if nothing
     """
 
     index: int
@@ -83,11 +88,13 @@ class Iteration:
     limited: tuple[str, ...]
     update: Update | None
     cartesian: PathErrors | None
+    actions: tuple[str, ...] = ()
 
     def __post_init__(self):
         object.__setattr__(self, "joint_mean", readonly(self.joint_mean))
         object.__setattr__(self, "joint_max", readonly(self.joint_max))
         object.__setattr__(self, "limited", tuple(self.limited))
+        object.__setattr__(self, "actions", tuple(self.actions))
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,13 +106,19 @@ class LearnResult:
     runs : tuple of Run, every execution in order (``runs[i]`` belongs to ``history[i]``)
     history : tuple of Iteration
     best_iteration : int, index of the run with the smallest criterion
-    stop_reason : str, why learning ended
+    stop_reason : str, why learning ended (and, in plain words, what holds a joint above its
+        noise level: the joint limits, or an error no model explains)
+    speed_scale : float, the speed scale at which the path's learned commands would fit the
+        speed and acceleration limits when these held the learning back (< 1: run the path
+        slower, e.g. ``pathlearn.paths.retime(path, learned.speed_scale)``, and learn it again);
+        1.0 when the limits never bound a joint that ended above its noise level
     """
 
     runs: tuple[Run, ...]
     history: tuple[Iteration, ...]
     best_iteration: int
     stop_reason: str
+    speed_scale: float = 1.0
 
     @property
     def best_run(self) -> Run:
@@ -156,6 +169,7 @@ class LearnResult:
                     "accepted": bool(it.accepted),
                     "criterion": float(it.criterion),
                     "limited": list(it.limited),
+                    "actions": list(it.actions),
                     "update": it.update is not None,
                     "cartesian": it.cartesian is not None,
                 }
@@ -166,6 +180,7 @@ class LearnResult:
             "units": _UNITS,
             "best_iteration": self.best_iteration,
             "stop_reason": self.stop_reason,
+            "speed_scale": float(self.speed_scale),
             "runs": runs,
             "history": history,
         }
@@ -173,14 +188,16 @@ class LearnResult:
 
     @classmethod
     def load(cls, path) -> LearnResult:
-        """Read a result written by :meth:`save`; the round trip is exact.
+        """Read a result written by :meth:`save`; the round trip is exact. Files of format
+        version 1 (before ``actions`` and ``speed_scale``) read with no actions and scale 1.0.
 
         Raises ``FileNotFoundError`` for a missing file and :class:`~pathlearn.FormatError`
         (naming the file) for anything wrong in it.
         """
         from ..robots.safety import Action
 
-        path, meta, data = _npzfile.read(path, _FORMAT, (FORMAT_VERSION,))
+        path, meta, data = _npzfile.read(path, _FORMAT, (1, FORMAT_VERSION))
+        v1 = meta["format_version"] == 1
         with _npzfile.reading(path):
             runs = []
             for i, r in enumerate(meta["runs"]):
@@ -209,6 +226,7 @@ class LearnResult:
                         limited=tuple(str(x) for x in h["limited"]),
                         update=update,
                         cartesian=cartesian,
+                        actions=() if v1 else tuple(str(x) for x in h["actions"]),
                     )
                 )
             best = meta["best_iteration"]
@@ -216,4 +234,7 @@ class LearnResult:
                 raise ValueError(f"{len(runs)} runs and {len(history)} iterations, expected as many of each and at least one")
             if not isinstance(best, int) or not 0 <= best < len(runs):
                 raise ValueError(f"best_iteration: expected an integer in 0..{len(runs) - 1}, got {best!r}")
-            return cls(runs=tuple(runs), history=tuple(history), best_iteration=best, stop_reason=str(meta["stop_reason"]))
+            speed_scale = 1.0 if v1 else meta["speed_scale"]
+            if isinstance(speed_scale, bool) or not isinstance(speed_scale, (int, float)) or not 0 < speed_scale <= 1:
+                raise ValueError(f"speed_scale: expected a number in (0, 1], got {speed_scale!r}")
+            return cls(runs=tuple(runs), history=tuple(history), best_iteration=best, stop_reason=str(meta["stop_reason"]), speed_scale=float(speed_scale))
