@@ -31,6 +31,7 @@ __all__ = [
     "flag",
     "joint_columns",
     "output_path",
+    "read_timed_columns",
     "sample_period",
     "table_format",
     "write_table",
@@ -303,6 +304,19 @@ def _parquet():
     except ImportError:
         raise ImportError("Parquet files need pyarrow: pip install 'pathlearn[parquet]' (or pip install pyarrow), or use a .csv file") from None
     return pq
+
+
+def read_timed_columns(table: Table, columns: list[Column], time: Column, jitter: float) -> tuple[dict[str, np.ndarray], float]:
+    """The ``columns`` of ``table`` (ours to values; :func:`distinct`, ``time`` among them) and
+    the period (s) of its time column ``time`` (:func:`sample_period`). A table of fewer than 2
+    data rows, which has no period, is refused."""
+    distinct(table.path, columns)
+    values = table.read(columns)
+    if table.n_rows < 2:
+        raise FormatError(
+            f"{table.path}: {table.n_rows} data row{'' if table.n_rows == 1 else 's'}, expected at least 2 (the period is taken from the time column)"
+        )
+    return values, sample_period(table, values[time.ours], time, jitter)
 
 
 def sample_period(table: Table, t: np.ndarray, column: Column, jitter: float) -> float:

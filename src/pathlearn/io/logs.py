@@ -29,7 +29,7 @@ from .._validation import as_count
 from ..errors import FormatError
 from ..interfaces import Run
 from ._columns import ColumnMap, resolve_mapping
-from ._tables import Column, Table, check_jitter, distinct, flag, joint_columns, output_path, sample_period, write_table
+from ._tables import Column, Table, check_jitter, distinct, flag, joint_columns, output_path, read_timed_columns, write_table
 
 __all__ = ["read_log", "write_log", "LOG_GROUPS", "LOG_SINGLES"]
 
@@ -111,13 +111,7 @@ def read_log(path, *, n_joints=None, degrees=False, columns=None, jitter=0.01) -
         if column.ours in (columns or {}) and column.name not in table.header:
             raise table.missing(column, HINT)
     wanted += [c for c in cycle if c.name in table.header]
-    distinct(table.path, wanted)
-    values = table.read(wanted)
-    if table.n_rows < 2:
-        raise FormatError(
-            f"{table.path}: {table.n_rows} data row{'' if table.n_rows == 1 else 's'}, expected at least 2 (the period is taken from the time column)"
-        )
-    dt = sample_period(table, values["time"], time, jitter)
+    values, dt = read_timed_columns(table, wanted, time, jitter)
 
     def stack(group: str) -> np.ndarray:
         q = np.column_stack([values[f"{group}_{i}"] for i in range(1, n + 1)])

@@ -26,7 +26,7 @@ from ..errors import FormatError, LimitError, ShapeError
 from ..interfaces import JointLimits, TimeSeries
 from ..paths import Path, orientation_matrix, resample, to_joints
 from ._columns import resolve_mapping
-from ._tables import Column, Table, check_jitter, distinct, flag, joint_columns, output_path, sample_period, write_table
+from ._tables import Column, Table, check_jitter, distinct, flag, joint_columns, output_path, read_timed_columns, write_table
 
 __all__ = ["PathFile", "QUATERNION_TOLERANCE", "read_path", "write_commands"]
 
@@ -201,13 +201,7 @@ def read_path(
             if orientation is not None:
                 raise ValueError(f"orientation: {table.path} has its own orientations (quaternion columns); leave orientation out")
         wanted = [time, *position, *(quaternion if present else [])]
-    distinct(table.path, wanted)
-    values = table.read(wanted)
-    if table.n_rows < 2:
-        raise FormatError(
-            f"{table.path}: {table.n_rows} data row{'' if table.n_rows == 1 else 's'}, expected at least 2 (the period is taken from the time column)"
-        )
-    source_dt = sample_period(table, values["time"], time, jitter)
+    values, source_dt = read_timed_columns(table, wanted, time, jitter)
     same = abs(source_dt - dt) <= 1e-9 * dt
     source_dt_used = dt if same else source_dt
     joints: TimeSeries | None = None
