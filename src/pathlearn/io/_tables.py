@@ -29,6 +29,7 @@ __all__ = [
     "check_output",
     "distinct",
     "flag",
+    "has_column_group",
     "joint_columns",
     "output_path",
     "read_timed_columns",
@@ -279,6 +280,19 @@ def joint_columns(table: Table, group: Group, n_joints: int | None, kind: str, h
         if column.name not in table.header:
             raise table.missing(column, hint)
     return columns
+
+
+def has_column_group(table: Table, columns: list[Column], hint: str, *, asked=()) -> bool:
+    """Whether ``table`` has the group ``columns``, which a file has all of or none of: False when
+    none of them is in its header (nor, by our name, in ``asked``: a ``columns=`` mapping that
+    asks for the group), True when all are; a group in part is refused, naming the first column
+    missing, followed by ``hint``."""
+    if not any(c.name in table.header or c.ours in asked for c in columns):
+        return False
+    for column in columns:
+        if column.name not in table.header:
+            raise table.missing(column, hint)
+    return True
 
 
 def distinct(path, columns: list[Column]) -> None:

@@ -29,7 +29,7 @@ from .._validation import as_count
 from ..errors import FormatError
 from ..interfaces import Run
 from ._columns import ColumnMap, resolve_mapping
-from ._tables import Column, Table, check_jitter, distinct, flag, joint_columns, output_path, read_timed_columns, write_table
+from ._tables import Column, Table, check_jitter, distinct, flag, has_column_group, joint_columns, output_path, read_timed_columns, write_table
 
 __all__ = ["read_log", "write_log", "LOG_GROUPS", "LOG_SINGLES"]
 
@@ -100,11 +100,8 @@ def read_log(path, *, n_joints=None, degrees=False, columns=None, jitter=0.01) -
     true = _dependent(table, mapping, "true", n, counted, required=_mapped(columns, "true"))
     wanted += true
     wrench = [Column(key, mapping.single(key), "real") for key in WRENCH]
-    present = [c for c in wrench if c.name in table.header or c.ours in (columns or {})]
-    if present:
-        for column in wrench:
-            if column.name not in table.header:
-                raise table.missing(column, f"; a log has all six of {', '.join(WRENCH)} or none")
+    has_wrench = has_column_group(table, wrench, f"; a log has all six of {', '.join(WRENCH)} or none", asked=columns or {})
+    if has_wrench:
         wanted += wrench
     cycle = [Column(key, mapping.single(key), kind) for key, kind in CYCLE.items()]
     for column in cycle:
@@ -123,7 +120,7 @@ def read_log(path, *, n_joints=None, degrees=False, columns=None, jitter=0.01) -
         command=stack("command"),
         measured=stack("measured"),
         true=stack("true") if true else None,
-        wrench=np.column_stack([values[key] for key in WRENCH]) if present else None,
+        wrench=np.column_stack([values[key] for key in WRENCH]) if has_wrench else None,
         received=cycle_fields["received"],
         latency=cycle_fields["latency"],
         late=cycle_fields["late"],

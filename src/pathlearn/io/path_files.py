@@ -26,7 +26,7 @@ from ..errors import FormatError, LimitError, ShapeError
 from ..interfaces import JointLimits, TimeSeries
 from ..paths import Path, orientation_matrix, resample, to_joints
 from ._columns import resolve_mapping
-from ._tables import Column, Table, check_jitter, distinct, flag, joint_columns, output_path, read_timed_columns, write_table
+from ._tables import Column, Table, check_jitter, distinct, flag, has_column_group, joint_columns, output_path, read_timed_columns, write_table
 
 __all__ = ["PathFile", "QUATERNION_TOLERANCE", "read_path", "write_commands"]
 
@@ -193,14 +193,10 @@ def read_path(
             if column.name not in table.header:
                 raise table.missing(column, HINT)
         quaternion = [Column(key, mapping.single(key), "real") for key in _QUATERNION]
-        present = [c for c in quaternion if c.name in table.header]
-        if present:
-            for column in quaternion:
-                if column.name not in table.header:
-                    raise table.missing(column, f"; a Cartesian path has all four of {', '.join(_QUATERNION)} or none")
-            if orientation is not None:
-                raise ValueError(f"orientation: {table.path} has its own orientations (quaternion columns); leave orientation out")
-        wanted = [time, *position, *(quaternion if present else [])]
+        has_quaternion = has_column_group(table, quaternion, f"; a Cartesian path has all four of {', '.join(_QUATERNION)} or none")
+        if has_quaternion and orientation is not None:
+            raise ValueError(f"orientation: {table.path} has its own orientations (quaternion columns); leave orientation out")
+        wanted = [time, *position, *(quaternion if has_quaternion else [])]
     values, source_dt = read_timed_columns(table, wanted, time, jitter)
     same = abs(source_dt - dt) <= 1e-9 * dt
     source_dt_used = dt if same else source_dt
