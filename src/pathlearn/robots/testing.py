@@ -763,6 +763,13 @@ def _child(conn, protocol: str, config: dict) -> None:
     conn.close()
 
 
+def _start_pose(robot, start) -> np.ndarray:
+    """The controller's start pose (6,) rad: ``start``, by default ``robot.home`` (zeros for a robot without one)."""
+    if start is None:
+        start = getattr(robot, "home", np.zeros(6))
+    return as_vector("start", start, size=6, item="joint")
+
+
 class _Controller:
     """What both simulated controllers share: validation, the process, the pipe."""
 
@@ -789,9 +796,7 @@ class _Controller:
             address = socket.gethostbyname(host)
         except OSError as exc:
             raise ValueError(f"host: cannot resolve {host!r} to an IPv4 address ({exc})") from None
-        if start is None:
-            start = getattr(robot, "home", np.zeros(6))
-        start = as_vector("start", start, size=6, item="joint")
+        start = _start_pose(robot, start)
         limits = getattr(robot, "limits", None)
         if limits is not None:
             out = (start < limits.position_min - 1e-9) | (start > limits.position_max + 1e-9)
@@ -1030,9 +1035,7 @@ class RsiController(_Controller):
     ):
         sensor_type = rsi_wire.SenderFormat(sensor_type).sensor_type  # its validation
         late_limit = as_count("late_limit", late_limit, minimum=1)
-        if start is None:
-            start = getattr(robot, "home", np.zeros(6))
-        start_vector = as_vector("start", start, size=6, item="joint")
+        start_vector = _start_pose(robot, start)
         if correction_limits is None:
             limits = getattr(robot, "limits", None)
             if limits is None:
