@@ -102,6 +102,15 @@ def _first_bad(mask: np.ndarray) -> tuple[int, ...]:
     return tuple(int(i) for i in np.argwhere(mask)[0])
 
 
+def _refuse_non_finite_entry(name: str, arr: np.ndarray, rows: str, columns: str) -> None:
+    """Raise ``NonFiniteError`` naming the first NaN/inf entry of the 2-D ``arr`` by its row and
+    column, e.g. "q: sample 3, joint 2 is nan"."""
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        i, k = _first_bad(bad)
+        raise NonFiniteError(f"{name}: {rows} {i}, {columns} {k} is {arr[i, k]} (expected a finite number)")
+
+
 def as_signal(
     name: str,
     value,
@@ -124,10 +133,7 @@ def as_signal(
         raise ShapeError(f"{name}: expected {n_joints} {column}s (columns), got shape {arr.shape}")
     if arr.shape[0] < min_samples:
         raise ShapeError(f"{name}: expected at least {min_samples} samples (rows), got {arr.shape[0]}")
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        k, j = _first_bad(bad)
-        raise NonFiniteError(f"{name}: sample {k}, {column} {j} is {arr[k, j]} (expected a finite number)")
+    _refuse_non_finite_entry(name, arr, "sample", column)
     return arr
 
 
@@ -159,10 +165,7 @@ def as_table(name: str, value, *, rows: str, columns: str, n_rows: int | None = 
     arr = _numeric(name, value, f"an array {expected}")
     if arr.ndim != 2 or (n_rows is not None and arr.shape[0] != n_rows):
         raise ShapeError(f"{name}: expected an array of shape {expected}, got shape {arr.shape}")
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        i, k = _first_bad(bad)
-        raise NonFiniteError(f"{name}: {rows} {i}, {columns} {k} is {arr[i, k]} (expected a finite number)")
+    _refuse_non_finite_entry(name, arr, rows, columns)
     return arr
 
 
