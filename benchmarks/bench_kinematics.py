@@ -30,7 +30,7 @@ solution is the sampled configuration (to 1e-6 rad, modulo 2 pi); "other": anoth
 the pose. Failures are ``LimitError`` (counted by their message: no convergence, or a solution
 outside the joint ranges); one message of each kind is printed. Residuals are of the solutions
 returned, by ``forward``: position error norm and rotation angle between target and reached.
-Steps are the solver's pose evaluations per sample (trial steps included; at most
+Steps are the solver's pose evaluations per sample (trial steps included; it gives up once past
 ``IK_MAX_ITERATIONS``): the public API does not report them, so they are read from the compiled
 kernel the inverse calls (``pathlearn.kinematics.serial._ik_kernel``, private: if its signature
 changes, this column says "n/a").
@@ -256,7 +256,7 @@ def success(arms, trials: int, rng) -> None:
                 f"{(failure == 'range').mean():7.1%}{step_cols}{np.median(pos):12.1e}{pos.max():9.1e}{np.median(rot):12.1e}{rot.max():9.1e}{per_pose * 1e6:9.0f}"
             )
     print(
-        f"(steps: pose evaluations per solved pose, at most {serial.IK_MAX_ITERATIONS}; solver tolerance {serial.IK_TOLERANCE[0]:g} m, {serial.IK_TOLERANCE[1]:g} rad per component)"
+        f"(steps: pose evaluations per solved pose, the solver gives up past {serial.IK_MAX_ITERATIONS}; solver tolerance {serial.IK_TOLERANCE[0]:g} m, {serial.IK_TOLERANCE[1]:g} rad per component)"
     )
     print("How a failure is reported (pathlearn.LimitError, first of each kind):")
     for kind, message in examples.items():
