@@ -29,8 +29,10 @@ __all__ = [
     "check_output",
     "distinct",
     "flag",
+    "has_column_group",
     "joint_columns",
     "output_path",
+    "read_timed_columns",
     "sample_period",
     "table_format",
     "write_table",
@@ -280,6 +282,19 @@ def joint_columns(table: Table, group: Group, n_joints: int | None, kind: str, h
     return columns
 
 
+def has_column_group(table: Table, columns: list[Column], hint: str, *, asked=()) -> bool:
+    """Whether ``table`` has the group ``columns``, which a file has all of or none of: False when
+    none of them is in its header (nor, by our name, in ``asked``: a ``columns=`` mapping that
+    asks for the group), True when all are; a group in part is refused, naming the first column
+    missing, followed by ``hint``."""
+    if not any(c.name in table.header or c.ours in asked for c in columns):
+        return False
+    for column in columns:
+        if column.name not in table.header:
+            raise table.missing(column, hint)
+    return True
+
+
 def distinct(path, columns: list[Column]) -> None:
     """Refuse a ``columns`` mapping that sends two of our columns to one of the file's."""
     seen: dict[str, str] = {}
@@ -303,6 +318,19 @@ def _parquet():
     except ImportError:
         raise ImportError("Parquet files need pyarrow: pip install 'pathlearn[parquet]' (or pip install pyarrow), or use a .csv file") from None
     return pq
+
+
+def read_timed_columns(table: Table, columns: list[Column], time: Column, jitter: float) -> tuple[dict[str, np.ndarray], float]:
+    """The ``columns`` of ``table`` (ours to values; :func:`distinct`, ``time`` among them) and
+    the period (s) of its time column ``time`` (:func:`sample_period`). A table of fewer than 2
+    data rows, which has no period, is refused."""
+    distinct(table.path, columns)
+    values = table.read(columns)
+    if table.n_rows < 2:
+        raise FormatError(
+            f"{table.path}: {table.n_rows} data row{'' if table.n_rows == 1 else 's'}, expected at least 2 (the period is taken from the time column)"
+        )
+    return values, sample_period(table, values[time.ours], time, jitter)
 
 
 def sample_period(table: Table, t: np.ndarray, column: Column, jitter: float) -> float:

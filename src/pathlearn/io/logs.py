@@ -29,7 +29,7 @@ from .._validation import as_count
 from ..errors import FormatError
 from ..interfaces import Run
 from ._columns import ColumnMap, resolve_mapping
-from ._tables import Column, Table, check_jitter, distinct, flag, joint_columns, output_path, sample_period, write_table
+from ._tables import Column, Table, check_jitter, distinct, flag, has_column_group, joint_columns, output_path, read_timed_columns, write_table
 
 __all__ = ["read_log", "write_log", "LOG_GROUPS", "LOG_SINGLES"]
 
@@ -100,24 +100,15 @@ def read_log(path, *, n_joints=None, degrees=False, columns=None, jitter=0.01) -
     true = _dependent(table, mapping, "true", n, counted, required=_mapped(columns, "true"))
     wanted += true
     wrench = [Column(key, mapping.single(key), "real") for key in WRENCH]
-    present = [c for c in wrench if c.name in table.header or c.ours in (columns or {})]
-    if present:
-        for column in wrench:
-            if column.name not in table.header:
-                raise table.missing(column, f"; a log has all six of {', '.join(WRENCH)} or none")
+    has_wrench = has_column_group(table, wrench, f"; a log has all six of {', '.join(WRENCH)} or none", asked=columns or {})
+    if has_wrench:
         wanted += wrench
     cycle = [Column(key, mapping.single(key), kind) for key, kind in CYCLE.items()]
     for column in cycle:
         if column.ours in (columns or {}) and column.name not in table.header:
             raise table.missing(column, HINT)
     wanted += [c for c in cycle if c.name in table.header]
-    distinct(table.path, wanted)
-    values = table.read(wanted)
-    if table.n_rows < 2:
-        raise FormatError(
-            f"{table.path}: {table.n_rows} data row{'' if table.n_rows == 1 else 's'}, expected at least 2 (the period is taken from the time column)"
-        )
-    dt = sample_period(table, values["time"], time, jitter)
+    values, dt = read_timed_columns(table, wanted, time, jitter)
 
     def stack(group: str) -> np.ndarray:
         q = np.column_stack([values[f"{group}_{i}"] for i in range(1, n + 1)])
@@ -129,7 +120,7 @@ def read_log(path, *, n_joints=None, degrees=False, columns=None, jitter=0.01) -
         command=stack("command"),
         measured=stack("measured"),
         true=stack("true") if true else None,
-        wrench=np.column_stack([values[key] for key in WRENCH]) if present else None,
+        wrench=np.column_stack([values[key] for key in WRENCH]) if has_wrench else None,
         received=cycle_fields["received"],
         latency=cycle_fields["latency"],
         late=cycle_fields["late"],
