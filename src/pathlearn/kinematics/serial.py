@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numba import njit
@@ -426,7 +427,7 @@ class Kinematics:
     def inverse_method(self) -> str:
         """``"analytic"`` (closed form, eight branches) for the r3's spherical-wrist DH layout,
         else ``"numerical"`` (Levenberg-Marquardt from ``q_ref``); see :meth:`inverse`."""
-        return "analytic" if self._analytic_layout() else "numerical"
+        return "analytic" if self._analytic_layout else "numerical"
 
     def branch(self, q) -> np.ndarray:
         """Branch signs ``(shoulder, elbow, wrist)`` of configurations, ``(n, 3)`` of +-1.
@@ -438,7 +439,7 @@ class Kinematics:
         :meth:`inverse` accepts and ignores.
         """
         qb, single = _batch_q(q)
-        if not self._analytic_layout():
+        if not self._analytic_layout:
             out = np.ones((qb.shape[0], 3))
             return out[0] if single else out
         wc = self._frame(qb, 4, with_rotation=False)[0]
@@ -457,7 +458,9 @@ class Kinematics:
         )
         return out[0] if single else out
 
+    @cached_property
     def _analytic_layout(self) -> bool:
+        """The r3's spherical-wrist layout (computed once: the arrays are read-only)."""
         return bool(
             np.allclose(self.alpha, _SPHERICAL_WRIST_ALPHA)
             and np.allclose(self.d[1:3], 0)
@@ -533,7 +536,7 @@ class Kinematics:
                 q_ref = as_signal("q_ref", q_ref, n_joints=6)
                 if q_ref.shape[0] != n:
                     raise ShapeError(f"q_ref: expected shape (6,) or ({n}, 6) like position, got {q_ref.shape}")
-        analytic = self._analytic_layout()
+        analytic = self._analytic_layout
         q = np.empty((n, 6))
         for lo in range(0, n, _CHUNK):
             hi = min(lo + _CHUNK, n)
