@@ -10,7 +10,20 @@ class NonFiniteError(ValueError):
 
 
 class LimitError(ValueError):
-    """A command or path leaves the robot's position, speed or acceleration limits."""
+    """A command or path leaves the robot's position, speed or acceleration limits.
+
+    Attributes
+    ----------
+    sample, joint : int or None
+        Where (both from 0) :meth:`pathlearn.JointLimits.check` found the first violation: the
+        sample outside the position limits, or the last sample of the speed or acceleration
+        that is too high; None where the error names no single sample.
+    """
+
+    def __init__(self, *args, sample: int | None = None, joint: int | None = None):
+        super().__init__(*args)
+        self.sample = sample
+        self.joint = joint
 
 
 class ExcitationError(ValueError):

@@ -19,25 +19,37 @@ def test_limits_accept_a_feasible_motion(limits):
 
 
 @pytest.mark.parametrize(
-    "edit, match",
+    "edit, match, where",
     [
-        (lambda u: u.__setitem__((5, 1), 2.5), "commands: sample 5, joint 1 is 2.5 rad, above position_max 2 rad"),
-        (lambda u: u.__setitem__((7, 0), -1.2), "commands: sample 7, joint 0 is -1.2 rad, below position_min -1 rad"),
-        (lambda u: u.__setitem__(slice(10, None), u[10:] + [0.02, 0.0]), "the speed from sample 9 to 10 on joint 0 is 2 rad/s, above the limit 1 rad/s"),
+        (lambda u: u.__setitem__((5, 1), 2.5), "commands: sample 5, joint 1 is 2.5 rad, above position_max 2 rad", (5, 1)),
+        (lambda u: u.__setitem__((7, 0), -1.2), "commands: sample 7, joint 0 is -1.2 rad, below position_min -1 rad", (7, 0)),
+        (
+            lambda u: u.__setitem__(slice(10, None), u[10:] + [0.02, 0.0]),
+            "the speed from sample 9 to 10 on joint 0 is 2 rad/s, above the limit 1 rad/s",
+            (10, 0),
+        ),
     ],
 )
-def test_limit_violations_name_sample_and_joint(limits, edit, match):
+def test_limit_violations_name_sample_and_joint(limits, edit, match, where):
     u = np.zeros((30, 2))
     edit(u)
-    with pytest.raises(LimitError, match=match):
+    with pytest.raises(LimitError, match=match) as error:
         limits.check(u, 0.01)
+    assert (error.value.sample, error.value.joint) == where
 
 
 def test_acceleration_violation_names_samples_and_joint(limits):
     u = np.zeros((30, 2))
     u[10:, 1] = 0.004 * np.arange(1, 21)  # speed jumps from 0 to 0.4 rad/s: 40 rad/s²
-    with pytest.raises(LimitError, match="the acceleration from sample 8 to 10 on joint 1 is 40 rad/s², above the limit 20 rad/s²"):
+    with pytest.raises(LimitError, match="the acceleration from sample 8 to 10 on joint 1 is 40 rad/s², above the limit 20 rad/s²") as error:
         limits.check(u, 0.01)
+    assert (error.value.sample, error.value.joint) == (10, 1)
+    u = np.zeros((30, 2))
+    u[1:, 0] = 0.002  # from rest at u[0]: 20 rad/s² into sample 1, above joint 0's 10
+    with pytest.raises(LimitError, match="the acceleration from rest at sample 0 to sample 1 on joint 0") as error:
+        limits.check(u, 0.01, from_rest=True)
+    assert (error.value.sample, error.value.joint) == (1, 0)
+    assert LimitError("elsewhere").sample is None
 
 
 def test_commands_shape_and_finiteness(limits):

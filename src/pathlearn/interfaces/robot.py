@@ -101,7 +101,8 @@ class JointLimits:
             ``commands`` carry another period than ``dt``.
         LimitError
             A position, speed (first difference) or acceleration (second difference) outside the
-            limits, naming the sample, the joint, the value and the limit.
+            limits, naming the sample, the joint, the value and the limit (also as the error's
+            ``sample`` and ``joint``, from 0).
         """
         dt = check_dt("dt", dt)
         check_period(name, commands, dt, owner=owner)
@@ -111,14 +112,18 @@ class JointLimits:
             bad = sign * (u - bound) > tol
             if bad.any():
                 k, j = np.argwhere(bad)[0]
-                raise LimitError(f"{name}: sample {k}, joint {j} is {u[k, j]:.6g} rad, {word} {bound[j]:.6g} rad")
+                raise LimitError(f"{name}: sample {k}, joint {j} is {u[k, j]:.6g} rad, {word} {bound[j]:.6g} rad", sample=int(k), joint=int(j))
         rest = int(from_rest)
         for order, rate, over in self.rates(np.vstack([u[:1], u]) if from_rest else u, dt):
             if over.any():
                 k, j = np.argwhere(over)[0]
                 limit, unit, word = (self.speed, "rad/s", "speed") if order == 1 else (self.acceleration, "rad/s²", "acceleration")
                 span = f"from rest at sample 0 to sample {k - rest + order}" if k < rest else f"from sample {k - rest} to {k - rest + order}"
-                raise LimitError(f"{name}: the {word} {span} on joint {j} is {abs(rate[k, j]):.6g} {unit}, above the limit {limit[j]:.6g} {unit}")
+                raise LimitError(
+                    f"{name}: the {word} {span} on joint {j} is {abs(rate[k, j]):.6g} {unit}, above the limit {limit[j]:.6g} {unit}",
+                    sample=int(k - rest + order),
+                    joint=int(j),
+                )
         return u
 
     def violations(self, commands: np.ndarray, dt: float, *, from_rest: bool = False) -> np.ndarray:
