@@ -1,9 +1,11 @@
-"""The verbs chained on a ``kind = "sim"`` robot file: excitation, (run on the robot), identify,
-learn, fit, apply, (run on the robot), evaluate; the filter's commands beat the plain path."""
+"""The verbs chained on a ``kind = "sim"`` robot file: excitation, execute, identify, learn, fit,
+apply, execute, evaluate; the filter's commands beat the plain path."""
 
 from __future__ import annotations
 
 import json
+
+import numpy as np
 
 import pathlearn as pl
 
@@ -17,20 +19,18 @@ def test_from_a_robot_file_to_corrected_commands(cli, robot_file, tmp_path):
         assert code == 0, err
         return out
 
-    robot = pl.load_robot(robot_file)
     ok("excitation", "--robot", robot_file, "-o", tmp_path / "motion.csv", "--period", "0.016")
-    run = robot.execute(read_commands(tmp_path / "motion.csv")[:, 1:])
-    pl.io.write_log(tmp_path / "log.csv", run)
+    ok("execute", tmp_path / "motion.csv", "--robot", robot_file, "-o", tmp_path / "log.csv", "--no-progress")
     ok("identify", tmp_path / "log.csv", "-o", tmp_path / "model.npz", "--period", "0.016")
     path, _ = write_path(tmp_path / "path.csv", DT)
     ok("learn", path, "--robot", robot_file, "--model", tmp_path / "model.npz", "-o", tmp_path / "learned.csv", "--iterations", "4", "--no-progress")
     ok("fit", path, tmp_path / "learned.csv", "--model", tmp_path / "model.npz", "--robot", robot_file, "-o", tmp_path / "ff.npz")
     new, q_new = write_path(tmp_path / "new.csv", DT, amplitude=0.25)
     ok("apply", new, "--ff", tmp_path / "ff.npz", "--robot", robot_file, "-o", tmp_path / "commands.csv")
-    plain = robot.execute(q_new)
-    corrected = robot.execute(read_commands(tmp_path / "commands.csv")[:, 1:])
-    pl.io.write_log(tmp_path / "plain.csv", pl.Run(dt=DT, command=plain.command, measured=plain.measured))
-    pl.io.write_log(tmp_path / "corrected.csv", pl.Run(dt=DT, command=corrected.command, measured=corrected.measured))
+    pl.io.write_commands(tmp_path / "uncorrected.csv", q_new, DT)  # the path itself as commands
+    ok("execute", tmp_path / "uncorrected.csv", "--robot", robot_file, "-o", tmp_path / "plain.csv", "--no-progress")
+    ok("execute", tmp_path / "commands.csv", "--robot", robot_file, "-o", tmp_path / "corrected.csv", "--no-progress")
+    np.testing.assert_array_equal(pl.io.read_log(tmp_path / "corrected.csv").command, read_commands(tmp_path / "commands.csv")[:, 1:])
     ok("evaluate", tmp_path / "plain.csv", "--path", new, "--robot", robot_file, "--out", tmp_path / "plain")
     ok("evaluate", tmp_path / "corrected.csv", "--path", new, "--robot", robot_file, "--out", tmp_path / "corrected")
     before = json.loads((tmp_path / "plain" / "errors.json").read_text())["mean"]

@@ -1,0 +1,147 @@
+"""``pathlearn execute``: run a command file on the robot and record the log."""
+
+from __future__ import annotations
+
+import contextlib
+import itertools
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ._common import named, table_output
+
+EPILOG = """\
+COMMANDS is a command file `time, command_1..command_n` (rad; --degrees for degrees) as
+`pathlearn excitation`, `learn` and `apply` write it, one row every robot period: a file at
+another period is refused, not resampled. The commands are checked against the robot file's
+limits before anything moves, then sent one row per cycle: kind = "sim" runs the simulated r3;
+kind = "rsi" or "egm" binds [connection].port and waits for the controller (its RSI or EGM
+program running and sending to this PC), moves to the first row and holds there briefly, then
+runs the rows.
+
+The log -o holds `time, command_i, measured_i` (rad, whatever --degrees says) and what the
+robot records besides (the sim: true_i; a controller: received, latency, late, missed,
+sequence); `pathlearn identify` and `pathlearn evaluate` read it. An existing -o is not
+replaced without --force.
+
+A failure of the robot midway (its controller stopped the motion or fell silent) exits 1 and
+writes nothing to -o; the rows recorded until then go next to it as NAME.partial.SUFFIX (for
+-o log.csv: log.partial.csv, or log.partial-2.csv, ... if that exists: a partial log is never
+replaced, even with --force).
+
+example:
+  pathlearn execute motion.csv --robot robot.toml -o log.csv
+"""
+
+
+def partial_name(out: Path) -> Path:
+    """The first free name of ``out``'s partial log: ``log.partial.csv``, ``log.partial-2.csv``, ..."""
+    for i in itertools.count(1):
+        name = out.with_name(f"{out.stem}.partial{'' if i == 1 else f'-{i}'}{out.suffix}")
+        if not name.exists():
+            return name
+    raise AssertionError("unreachable")
+
+
+def _limit_error(exc: ValueError, name: str, start: float, dt: float, degrees: bool, u: np.ndarray) -> ValueError:
+    """A LimitError of the commands, told in the file's terms (the row's time, the column)."""
+    text = str(exc)
+    k, j = getattr(exc, "sample", None), getattr(exc, "joint", None)
+    if k is not None and j is not None:
+        text += f" (the row at time {start + k * dt:.6g} s, column command_{j + 1})"
+    if not degrees and np.abs(u).max() > 2 * np.pi:
+        text += f"; angles up to {np.abs(u).max():.4g}: if the file is in degrees, use --degrees"
+    return ValueError(f"{text}; nothing was sent")
+
+
+def _where(description) -> str:
+    if description.kind == "sim":
+        return f"{description.name} (kind = 'sim', the simulated Manutec r3)"
+    protocol = "KUKA RSI" if description.kind == "rsi" else "ABB EGM"
+    return f"{description.name} ({protocol} on UDP {description.host}:{description.port})"
+
+
+def run(args) -> int:
+    out = table_output("-o", args.output, args.force)
+    import pathlearn as pl
+
+    from ..errors import LimitError
+    from ..robots.adapter import ControllerAdapter, ControllerError
+
+    with named("--robot"):
+        description = pl.io.read_robot(args.robot)
+    bot = description.build()
+    with named("commands"):
+        commands = pl.io.read_path(args.commands, dt=bot.dt, kind="joint", degrees=args.degrees, columns={"q": "command_{}"})
+    if commands.resampled_from is not None:
+        raise ValueError(
+            f"{args.commands}: commands every {commands.source_dt * 1e3:g} ms, the robot's period is {bot.dt * 1e3:g} ms ({args.robot}); "
+            "commands are sent as they are, one row per cycle, not resampled"
+        )
+    u = commands.joints
+    assert u is not None  # a joint file
+    if u.shape[1] != bot.n_joints:
+        raise ValueError(f"{args.commands}: {u.shape[1]} command columns (command_1 ..), the robot of {args.robot} has {bot.n_joints} joints")
+    from_rest = bool(getattr(bot, "starts_from_rest", False))
+    try:
+        bot.limits.check(u, bot.dt, name=str(args.commands), from_rest=from_rest)
+    except LimitError as exc:
+        raise _limit_error(exc, str(args.commands), commands.start_time, bot.dt, args.degrees, np.asarray(u)) from None
+    n = u.shape[0]
+    print(f"{args.commands}: {n} rows of {u.shape[1]} joints every {bot.dt * 1e3:g} ms ({(n - 1) * bot.dt:g} s) to run on {_where(description)}")
+    adapter = isinstance(bot, ControllerAdapter)
+    session = bot if isinstance(bot, ControllerAdapter) else contextlib.nullcontext()  # with an adapter: its port released whatever happens
+    if not args.no_progress:
+        print(f"executing {n} rows on {description.name} ...", end="", file=sys.stderr, flush=True)
+    started = time.perf_counter()
+    try:
+        with session:
+            result = bot.execute(u)
+    except BaseException as exc:
+        if not args.no_progress:
+            print(" failed", file=sys.stderr, flush=True)
+        if isinstance(exc, ControllerError) and exc.run is not None:
+            _save_partial(out, exc.run)
+        if isinstance(exc, OSError) and adapter:  # connect() could not bind the port
+            why = str(exc.strerror or exc).removeprefix("port: ")
+            raise ValueError(f"--robot: {args.robot} ([connection].host, port): {why}") from None
+        raise
+    if not args.no_progress:
+        print(f" done in {time.perf_counter() - started:.3g} s", file=sys.stderr, flush=True)
+    written = pl.io.write_log(out, result, overwrite=args.force)
+    print(f"wrote {written}: {result.n_samples} rows")
+    error = 1e3 * np.abs(np.asarray(result.command) - np.asarray(result.measured))
+    print("  joint   mean |command - measured|   max |command - measured|   (mrad)")
+    for j in range(result.n_joints):
+        print(f"  {j + 1:5d}   {error[:, j].mean():24.4f}   {error[:, j].max():23.4f}")
+    if result.late is not None and result.missed is not None:
+        print(
+            f"controller: {int(np.count_nonzero(result.late))} late replies, {int(np.sum(result.missed))} missed cycles, "
+            f"{len(result.safety)} safety-layer actions, {result.lead_in} cycles of approach and hold before the first row"
+        )
+    return 0
+
+
+def _save_partial(out: Path, recorded) -> None:
+    """Write the rows a failed run recorded next to ``out``; say where (or why not) on stderr."""
+    import pathlearn as pl
+
+    try:
+        written = pl.io.write_log(partial_name(out), recorded)
+    except (OSError, ValueError) as exc:
+        print(f"pathlearn: could not write the {recorded.n_samples} rows recorded before the failure: {exc}", file=sys.stderr)
+        return
+    print(f"pathlearn: the {recorded.n_samples} rows recorded before the failure are in {written}", file=sys.stderr)
+
+
+def add(sub, formatter) -> None:
+    p = sub.add_parser("execute", help="run a command file on the robot and record the log", formatter_class=formatter, epilog=EPILOG)
+    p.add_argument("commands", help="the command file (.csv, .parquet or .pq): time, command_1..command_n")
+    p.add_argument("--robot", required=True, help="the robot description (TOML)")
+    p.add_argument("-o", "--output", required=True, help="the log to write (.csv, .parquet or .pq)")
+    p.add_argument("--degrees", action="store_true", help="the commands are in degrees (the log is in rad)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing log")
+    p.add_argument("--no-progress", action="store_true", help="do not print the progress line on stderr")
+    p.set_defaults(run=run)
