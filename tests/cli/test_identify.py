@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -53,6 +55,63 @@ def test_nothing_is_overwritten_without_force(cli, refused, recorded, tmp_path):
     assert "-o: " in refused("identify", log, "-o", tmp_path / "model") and out.read_bytes() == b"mine"
     assert cli("identify", log, "-o", out, "--force", "--period", "0.016")[0] == 0
     pl.JointModels.load(out)
+
+
+def test_orders_given_on_the_command_line(cli, recorded, tmp_path):
+    log, run = recorded
+    code, out, err = cli("identify", log, "-o", tmp_path / "m.npz", "--period", "0.016", "--n-g", "5", "--n-t", "2")
+    assert code == 0 and err == ""
+    model = pl.JointModels.load(tmp_path / "m.npz")
+    assert model.n_g == (5,) * 6 and model.n_t == (2,) * 6
+    assert out.count("dead time n_t = 2, taps n_g = 5,") == 6
+    assert_same_model(model, pl.identify(run.command, run.measured, period=0.016, n_g=5, n_t=2))
+
+
+def test_the_top_of_a_search_is_one_warning_line_naming_the_flag(cli, recorded, tmp_path):
+    log, run = recorded
+    code, _, err = cli("identify", log, "-o", tmp_path / "m.npz", "--period", "0.016", "--max-n-g", "3", "--max-n-t", "1")
+    assert code == 0
+    with pytest.warns(UserWarning) as caught:
+        expected = pl.identify(run.command, run.measured, period=0.016, max_n_g=3, max_n_t=1)
+    assert_same_model(pl.JointModels.load(tmp_path / "m.npz"), expected)
+    assert {s.n_g_candidates for s in expected.selection} == {(1, 2, 3)} and {s.n_t_candidates for s in expected.selection} == {(0, 1)}
+    lines = err.splitlines()
+    assert len(lines) == len(caught) >= 1 and all(line.startswith("pathlearn: warning: joint") for line in lines), err
+    for warning, line in zip(caught, lines):  # the library's joints (from 0) told from 1, its arguments as flags
+        library = str(warning.message)
+        joints = [int(j) + 1 for j in library.split("[", 1)[1].split("]", 1)[0].split(",")]
+        what = "n_g = 3" if "n_g = 3" in library else "n_t = 1"
+        flag = "--max-n-g 3" if what == "n_g = 3" else "--max-n-t 1"
+        assert line.startswith(
+            f"pathlearn: warning: joint{'s' if len(joints) > 1 else ''} {', '.join(map(str, joints))} chose {what}, the top of the search ({flag}): "
+        )
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (("--n-g", "0"), "--n-g: expected an integer >= 1, got 0"),
+        (("--n-g", "-3"), "--n-g: expected an integer >= 1, got -3"),
+        (("--n-t", "-1"), "--n-t: expected an integer >= 0, got -1"),
+        (("--max-n-g", "0"), "--max-n-g: expected an integer >= 1, got 0"),
+        (("--max-n-t", "-1"), "--max-n-t: expected an integer >= 0, got -1"),
+        (("--n-g", "4", "--max-n-g", "6"), "--max-n-g: bounds the search of n_g, but --n-g fixes it; give one of them"),
+        (("--n-t", "1", "--max-n-t", "3"), "--max-n-t: bounds the search of n_t, but --n-t fixes it"),
+        (("--max-n-g", "500"), "log.csv: u: too few samples for the model order: .*; record a longer log, or search smaller orders \\(--max-n-t, --max-n-g\\)"),
+        (("--period", "0.012"), "--period: expected a positive integer multiple of the log period 0.008 s, got 0.012 s"),
+    ],
+)
+def test_bad_orders_name_their_flag(refused, recorded, tmp_path, argv, message):
+    log, _ = recorded
+    err = refused("identify", log, "-o", tmp_path / "m.npz", *argv)
+    assert re.search(message, err), err
+    assert not (tmp_path / "m.npz").exists()
+
+
+def test_a_dead_time_of_zero_may_be_given(cli, recorded, tmp_path):
+    log, _ = recorded
+    assert cli("identify", log, "-o", tmp_path / "m.npz", "--period", "0.016", "--n-t", "0", "--max-n-g", "4")[0] == 0
+    assert pl.JointModels.load(tmp_path / "m.npz").n_t == (0,) * 6
 
 
 def write_csv(path, header, rows):
