@@ -82,11 +82,13 @@ def test_commands_beyond_the_limits_are_refused_before_anything_moves(refused, r
     u[30:, 2] += 0.05  # a jump on joint 3 into row 30
     file = pl.io.write_commands(tmp_path / "jump.csv", u, DT)
     err = refused("execute", file, "--robot", robot_file, "-o", tmp_path / "log.csv")
-    assert f"{file}: the speed from sample 29 to 30 on joint 2" in err
-    assert "(the row at time 0.24 s, column command_3); nothing was sent" in err
+    assert f"{file}: commands: the speed from sample 29 to 30 on joint 2" in err
+    assert "(at time 0.24 s in the file, column command_3); nothing was sent" in err
+    assert "degrees" not in err
     deg = pl.io.write_commands(tmp_path / "deg.csv", motion(), DT, degrees=True)  # read as radians: far beyond the position limits
     err = refused("execute", deg, "--robot", robot_file, "-o", tmp_path / "log.csv")
-    assert f"{deg}: sample 0, joint 1 is 20 rad, above position_max" in err and "column command_2" in err and "use --degrees" in err
+    assert f"{deg}: commands: sample 0, joint 1 is 20 rad, above position_max" in err and "column command_2" in err
+    assert "in degrees the file's angles would be within the position limits: if it is in degrees, use --degrees; nothing was sent" in err
     assert not (tmp_path / "log.csv").exists()
 
 

@@ -84,10 +84,35 @@ def robot(path: str):
         return load_robot(path)
 
 
+def within_limits(bot, q, *, file: str, what: str, column: str | None = None, start: float = 0.0, degrees: bool = False, then: str = ""):
+    """``q`` (read from ``file``) checked against the robot's limits, from rest where the robot
+    starts from rest; returns it as an array. A violation is a LimitError (exit 2) told in the
+    file's terms: the time in the file and the ``column`` (e.g. ``"q_{}"``; else the joint, from
+    1), with a hint when the angles are within the position limits in degrees; ``then`` is added
+    at its end (e.g. ``"; nothing was sent"``)."""
+    import numpy as np
+
+    from ..errors import LimitError
+
+    try:
+        return bot.limits.check(q, bot.dt, name=f"{file}: {what}", from_rest=bool(getattr(bot, "starts_from_rest", False)))
+    except LimitError as exc:
+        text = str(exc)
+        if exc.sample is not None and exc.joint is not None:
+            where = f"column {column.format(exc.joint + 1)}" if column else f"joint {exc.joint + 1}"
+            text += f" (at time {start + exc.sample * bot.dt:.6g} s in the file, {where})"
+        u = np.asarray(q, dtype=float)
+        lo, hi = bot.limits.position_min, bot.limits.position_max
+        if not degrees and ((u < lo) | (u > hi)).any() and not ((np.radians(u) < lo) | (np.radians(u) > hi)).any():
+            text += "; in degrees the file's angles would be within the position limits: if it is in degrees, use --degrees"
+        raise LimitError(text + then, sample=exc.sample, joint=exc.joint) from None
+
+
 def joint_path(name: str, bot, *, degrees: bool = False, robot_file: str | None = None, flag: str = "path"):
     """The joint path of file ``name`` at ``bot.dt`` (a Cartesian one through the robot's
-    kinematics); its resampling note printed. ValueError (exit 2) for a Cartesian path without
-    kinematics, naming ``robot_file`` when given."""
+    kinematics), checked against the robot's limits (:func:`within_limits`); its resampling note
+    printed. ValueError (exit 2) for a Cartesian path without kinematics, naming ``robot_file``
+    when given, or a path outside the limits, naming the file."""
     import pathlearn as pl
 
     with named(flag):
@@ -96,4 +121,6 @@ def joint_path(name: str, bot, *, degrees: bool = False, robot_file: str | None 
     if path.joints is None:
         where = f"([kinematics] in {robot_file})" if robot_file else "(a robot file with kinematics, --robot)"
         raise ValueError(f"{name}: a Cartesian path needs the robot's kinematics {where}")
+    column = "q_{}" if path.kind == "joint" else None
+    within_limits(bot, path.joints, file=name, what="the path", column=column, start=path.start_time, degrees=degrees)
     return path.joints

@@ -28,9 +28,8 @@ def run(args) -> int:
         ff = pl.Feedforward.load(args.ff)
     if abs(ff.command_dt_ - bot.dt) > 1e-12:
         raise ValueError(f"--ff: {args.ff} was fitted at a command period of {ff.command_dt_ * 1e3:g} ms, the robot's is {bot.dt * 1e3:g} ms")
-    q = joint_path(args.path, bot, degrees=args.degrees, robot_file=args.robot)
+    q = joint_path(args.path, bot, degrees=args.degrees, robot_file=args.robot)  # checked: the path itself must be feasible
     from_rest = bool(getattr(bot, "starts_from_rest", False))
-    bot.limits.check(q, bot.dt, name=f"{args.path}: the path", from_rest=from_rest)  # the path itself must be feasible
     u, notes = within_limits(q, ff.apply(q), bot.limits, bot.dt, from_rest=from_rest)
     for note in notes:
         print(f"limits: {note}", file=sys.stderr)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._common import named, table_output
+from ._common import named, table_output, within_limits
 
 EPILOG = """\
 COMMANDS is a command file `time, command_1..command_n` (rad; --degrees for degrees) as
@@ -45,17 +45,6 @@ def partial_name(out: Path) -> Path:
     raise AssertionError("unreachable")
 
 
-def _limit_error(exc: ValueError, name: str, start: float, dt: float, degrees: bool, u: np.ndarray) -> ValueError:
-    """A LimitError of the commands, told in the file's terms (the row's time, the column)."""
-    text = str(exc)
-    k, j = getattr(exc, "sample", None), getattr(exc, "joint", None)
-    if k is not None and j is not None:
-        text += f" (the row at time {start + k * dt:.6g} s, column command_{j + 1})"
-    if not degrees and np.abs(u).max() > 2 * np.pi:
-        text += f"; angles up to {np.abs(u).max():.4g}: if the file is in degrees, use --degrees"
-    return ValueError(f"{text}; nothing was sent")
-
-
 def _where(description) -> str:
     if description.kind == "sim":
         return f"{description.name} (kind = 'sim', the simulated Manutec r3)"
@@ -67,7 +56,6 @@ def run(args) -> int:
     out = table_output("-o", args.output, args.force)
     import pathlearn as pl
 
-    from ..errors import LimitError
     from ..robots.adapter import ControllerAdapter, ControllerError
 
     with named("--robot"):
@@ -84,11 +72,7 @@ def run(args) -> int:
     assert u is not None  # a joint file
     if u.shape[1] != bot.n_joints:
         raise ValueError(f"{args.commands}: {u.shape[1]} command columns (command_1 ..), the robot of {args.robot} has {bot.n_joints} joints")
-    from_rest = bool(getattr(bot, "starts_from_rest", False))
-    try:
-        bot.limits.check(u, bot.dt, name=str(args.commands), from_rest=from_rest)
-    except LimitError as exc:
-        raise _limit_error(exc, str(args.commands), commands.start_time, bot.dt, args.degrees, np.asarray(u)) from None
+    within_limits(bot, u, file=args.commands, what="commands", column="command_{}", start=commands.start_time, degrees=args.degrees, then="; nothing was sent")
     n = u.shape[0]
     print(f"{args.commands}: {n} rows of {u.shape[1]} joints every {bot.dt * 1e3:g} ms ({(n - 1) * bot.dt:g} s) to run on {_where(description)}")
     adapter = isinstance(bot, ControllerAdapter)
