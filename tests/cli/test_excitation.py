@@ -41,7 +41,11 @@ def test_bad_inputs_are_one_line_errors(refused, robot_file, tmp_path):
     assert "--robot: no such file" in refused("excitation", "--robot", tmp_path / "none.toml", "-o", tmp_path / "m.csv")
     assert "-o: expected a file ending in .csv" in refused("excitation", "--robot", robot_file, "-o", tmp_path / "m.txt")
     assert "-o: the folder" in refused("excitation", "--robot", robot_file, "-o", tmp_path / "no" / "m.csv")
-    assert "period" in refused("excitation", "--robot", robot_file, "-o", tmp_path / "m.csv", "--period", "0.012")
+    assert "--period: expected a positive integer multiple of the robot period 0.008 s, got 0.012 s" in refused(
+        "excitation", "--robot", robot_file, "-o", tmp_path / "m.csv", "--period", "0.012"
+    )
+    assert "--samples: expected an integer >= 8, got 3" in refused("excitation", "--robot", robot_file, "-o", tmp_path / "m.csv", "--samples", "3")
+    assert "--seed: expected a seed, an integer >= 0, got -1" in refused("excitation", "--robot", robot_file, "-o", tmp_path / "m.csv", "--seed", "-1")
     bad = tmp_path / "bad.toml"
     bad.write_text('[robot]\njoints = 6\ndt = -1\n[connection]\nkind = "sim"\n')
     assert "bad.toml" in refused("excitation", "--robot", bad, "-o", tmp_path / "m.csv")

@@ -13,13 +13,22 @@ example:
   pathlearn excitation --robot robot.toml -o motion.csv --period 0.016
 """
 
+#: pl.training_motion's arguments as the command line calls them.
+FLAGS = {"period": "--period", "n_samples": "--samples", "seed": "--seed"}
+
 
 def run(args) -> int:
     out = table_output("-o", args.output, args.force)
     import pathlearn as pl
 
     bot = robot(args.robot)
-    u = pl.training_motion(bot, n_samples=args.samples, period=args.period, seed=args.seed)
+    try:
+        u = pl.training_motion(bot, n_samples=args.samples, period=args.period, seed=args.seed)
+    except ValueError as exc:  # told with the flag, else it is about the robot of the file
+        name, _, rest = str(exc).partition(": ")
+        raise type(exc)(
+            f"{FLAGS[name]}: {rest.replace('multiple of dt = ', 'multiple of the robot period ')}" if name in FLAGS else f"--robot: {args.robot}: {exc}"
+        ) from None
     written = pl.io.write_commands(out, u, bot.dt, degrees=args.degrees, limits=bot.limits, overwrite=args.force)
     print(f"wrote {written}: {u.shape[0]} commands of {u.shape[1]} joints every {bot.dt * 1e3:g} ms ({(u.shape[0] - 1) * bot.dt:g} s)")
     return 0
