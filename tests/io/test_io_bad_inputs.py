@@ -95,6 +95,14 @@ def existing(tmp_path_name="u.csv"):
     return make
 
 
+def under_a_file():
+    def make(tmp_path):
+        (tmp_path / "keep.txt").write_text("keep\n")
+        return pl.io.write_commands, (tmp_path / "keep.txt" / "u.csv", np.zeros((3, 2)), 0.01), {}
+
+    return make
+
+
 FE = pl.FormatError
 LIMITS2 = pl.JointLimits([-1.0, -1.0], [1.0, 1.0], [1.0, 1.0], [100.0, 100.0])
 
@@ -290,6 +298,7 @@ CASES = [
     # ------------------------------------------------------------------------ command files
     ("commands exist", existing(), FileExistsError, r"path: '.*u\.csv' exists; pass overwrite=True to replace it"),
     ("commands folder missing", commands(name="no/such/u.csv"), FileNotFoundError, r"path: the folder '.*no/such' of '.*u\.csv' does not exist"),
+    ("commands folder a file", under_a_file(), NotADirectoryError, r"path: '.*keep\.txt' is a file, not a folder, so '.*keep\.txt/u\.csv' cannot be written"),
     ("commands suffix", commands(name="u.json"), ValueError, r"path: expected a file ending in \.csv, \.parquet, \.pq"),
     ("commands NaN", commands((np.array([[0.0, 0.0], [np.nan, 0.0], [0.0, 0.0]]),)), pl.NonFiniteError, r"commands: sample 1, joint 0 is nan"),
     ("commands one row", commands((np.zeros((1, 2)),)), pl.ShapeError, r"commands: expected at least 2 samples \(rows\), got 1"),

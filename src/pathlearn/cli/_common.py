@@ -42,6 +42,8 @@ def npz_output(flag: str, path: str, force: bool) -> Path:
     if out.is_dir():
         raise ValueError(f"{flag}: {out} is a folder, expected a file name")
     if not out.parent.is_dir():
+        if out.parent.exists():
+            raise ValueError(f"{flag}: {out.parent} is a file, not a folder, so {out} cannot be written")
         raise ValueError(f"{flag}: the folder {out.parent} of {out} does not exist")
     if out.exists() and not force:
         raise ValueError(f"{flag}: {out} exists; use --force to overwrite it")

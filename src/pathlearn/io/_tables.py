@@ -376,6 +376,8 @@ def output_path(path, *, overwrite: bool, name: str = "path") -> Path:
     if out.is_dir():
         raise IsADirectoryError(f"{name}: {str(out)!r} is a folder, expected a file name")
     if not out.parent.is_dir():
+        if out.parent.exists():
+            raise NotADirectoryError(f"{name}: {str(out.parent)!r} is a file, not a folder, so {str(out)!r} cannot be written")
         raise FileNotFoundError(f"{name}: the folder {str(out.parent)!r} of {str(out)!r} does not exist")
     if out.exists() and not overwrite:
         raise FileExistsError(f"{name}: {str(out)!r} exists; pass overwrite=True to replace it")
@@ -395,8 +397,9 @@ def check_output(path, *, overwrite=False) -> Path:
 
     Raises
     ------
-    ValueError (unknown suffix), FileNotFoundError (no such folder), IsADirectoryError,
-    FileExistsError (an existing file without ``overwrite``), TypeError
+    ValueError (unknown suffix), FileNotFoundError (no such folder), NotADirectoryError (the
+    folder is a file), IsADirectoryError, FileExistsError (an existing file without
+    ``overwrite``), TypeError
     """
     return output_path(path, overwrite=overwrite)
 
