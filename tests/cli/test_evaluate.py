@@ -55,7 +55,7 @@ def test_evaluate_does_not_import_pyplot(robot_file, recorded, tmp_path):
     assert done.stdout.splitlines()[-1] == "False"
 
 
-def test_bad_inputs_are_one_line_errors(refused, robot_file, recorded, tmp_path):
+def test_bad_inputs_are_one_line_errors(cli, refused, robot_file, recorded, tmp_path):
     path, q, log, run = recorded
     assert "log: no such file" in refused("evaluate", tmp_path / "none.csv", "--path", path, "--robot", robot_file)
     assert "--path: no such file" in refused("evaluate", log, "--path", tmp_path / "none.csv", "--robot", robot_file)
@@ -65,6 +65,14 @@ def test_bad_inputs_are_one_line_errors(refused, robot_file, recorded, tmp_path)
     assert "rows every 16 ms, the robot's period is 8 ms" in refused("evaluate", slow, "--path", path, "--robot", robot_file)
     (tmp_path / "file").write_text("")
     assert "--out: " in refused("evaluate", log, "--path", path, "--robot", robot_file, "--out", tmp_path / "file" / "x")
+    degrees = pl.io.write_log(tmp_path / "degrees.csv", run, degrees=True)
+    err = refused("evaluate", degrees, "--path", path, "--robot", robot_file)
+    assert f"{degrees}: data row 1, column measured_2 is 19.99" in err  # the home's 20 degrees, less the arm's sag
+    assert f"rad, more than 0.05 rad outside the position limits [-2.35619, 2.35619] rad of joint 2 of {robot_file}" in err
+    assert err.rstrip().endswith("in degrees the log's angles would be within them: if it is in degrees, use --degrees")
+    assert cli("evaluate", degrees, "--path", path, "--robot", robot_file, "--degrees")[0] == 0
+    five = pl.io.write_log(tmp_path / "five.csv", pl.Run(dt=DT, command=run.command[:, :5], measured=run.measured[:, :5]))
+    assert f"{five}: 5 joints (measured_1 ..), the robot of {robot_file} has 6" in refused("evaluate", five, "--path", path, "--robot", robot_file)
 
 
 def test_help_ends_with_an_example(help_text):

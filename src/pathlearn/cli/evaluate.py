@@ -11,6 +11,8 @@ EPILOG = """\
 Compares the log's measured positions with the path (resampled to the robot's period; as many
 samples as the log has rows) by pl.metrics.path_errors: the joint errors and the TCP's pose, path
 and trailing errors (the robot file needs kinematics; kind = "sim" has the r3's), mean and max.
+A log whose measured angles lie well outside the robot's position limits (more than 0.05 rad) is
+refused: the wrong robot file, or a log in degrees read without --degrees.
 --out DIR also writes errors.json, projection.png (figure 2) and pose_error.png (figure 5); an
 existing file there is not replaced without --force.
 
@@ -20,6 +22,27 @@ example:
 
 #: The files ``--out`` writes.
 FILES = ("errors.json", "projection.png", "pose_error.png")
+#: rad: how far outside its position limits a robot's measured angle is taken as a wrong unit or robot file.
+MARGIN = 0.05
+
+
+def _measured_inside(log, bot, args) -> None:
+    """Refuse a log measured well outside the robot's position limits (ValueError naming the log)."""
+    import numpy as np
+
+    q = np.asarray(log.measured)
+    lo, hi = bot.limits.position_min - MARGIN, bot.limits.position_max + MARGIN
+    outside = (q < lo) | (q > hi)
+    if not outside.any():
+        return
+    k, j = (int(i) for i in np.argwhere(outside)[0])
+    text = (
+        f"{args.log}: data row {k + 1}, column measured_{j + 1} is {q[k, j]:.6g} rad, more than {MARGIN:g} rad outside the position limits "
+        f"[{bot.limits.position_min[j]:.6g}, {bot.limits.position_max[j]:.6g}] rad of joint {j + 1} of {args.robot}"
+    )
+    if not args.degrees and not ((np.radians(q) < lo) | (np.radians(q) > hi)).any():
+        text += "; in degrees the log's angles would be within them: if it is in degrees, use --degrees"
+    raise ValueError(text)
 
 
 def _out_folder(args) -> Path | None:
@@ -45,6 +68,9 @@ def run(args) -> int:
         log = pl.io.read_log(args.log, degrees=args.degrees, columns=columns(args.columns))
     if abs(log.dt - bot.dt) > 1e-12:
         raise ValueError(f"{args.log}: rows every {log.dt * 1e3:g} ms, the robot's period is {bot.dt * 1e3:g} ms")
+    if log.n_joints != bot.n_joints:
+        raise ValueError(f"{args.log}: {log.n_joints} joints (measured_1 ..), the robot of {args.robot} has {bot.n_joints}")
+    _measured_inside(log, bot, args)
     with named("--path"):
         path = pl.io.read_path(args.path, dt=bot.dt, kinematics=kinematics, q0=getattr(bot, "home", None))
     print(path.note)
