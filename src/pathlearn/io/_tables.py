@@ -310,10 +310,10 @@ def sample_period(table: Table, t: np.ndarray, column: Column, jitter: float) ->
 
     The stamps must increase, without gaps (no interval above :data:`GAP` times the median
     one), and lie within ``jitter`` periods (plus 1e-9 of one, for rounding) of the uniform grid
-    ``t0 + k T`` fitted to them by least squares; ``T`` is given as the shortest decimal within
-    1e-9 of the fitted one. When the stamps are exactly ``t[0] + k * (t[1] - t[0])`` (as
-    :func:`write_table`'s callers write them), ``T`` is ``t[1] - t[0]`` exactly, so that a written
-    period reads back bit for bit.
+    ``t0 + k T`` fitted to them by least squares (else the row furthest off is named); ``T`` is
+    given as the shortest decimal within 1e-9 of the fitted one. When the stamps are exactly
+    ``t[0] + k * (t[1] - t[0])`` (as :func:`write_table`'s callers write them), ``T`` is
+    ``t[1] - t[0]`` exactly, so that a written period reads back bit for bit.
     """
     n = t.size
     step = np.diff(t)
@@ -336,7 +336,7 @@ def sample_period(table: Table, t: np.ndarray, column: Column, jitter: float) ->
     deviation = t - (start + np.arange(n) * period)
     over = np.abs(deviation) > (jitter + 1e-9) * period
     if over.any():
-        k = int(np.argmax(over))
+        k = int(np.argmax(np.abs(deviation)))  # the row furthest off (one stamp off also tilts the fitted grid at the ends)
         raise FormatError(
             f"{table.cell(k, column)}: {float(t[k])!r} s is {deviation[k]:+.3g} s off the uniform grid {start:.9g} s + k * {period:.6g} s, "
             f"more than jitter = {jitter:g} of the period ({jitter * period:.3g} s)"
