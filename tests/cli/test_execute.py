@@ -105,7 +105,11 @@ def test_bad_files_are_one_line_errors(refused, robot_file, commands, tmp_path, 
     assert "--robot: no such file" in refused("execute", file, "--robot", tmp_path / "none.toml", "-o", out)
     path = tmp_path / "path.csv"  # a joint path, not commands
     path.write_text("time,q_1\n0.0,0.1\n0.008,0.1\n")
-    assert f"{path}: no column 'command_1'" in refused("execute", path, "--robot", robot_file, "-o", out)
+    err = refused("execute", path, "--robot", robot_file, "-o", out)
+    assert (
+        err
+        == f"pathlearn: error: {path}: no column 'command_1'; a command file has time, command_1 .. command_n (as excitation, learn and apply write them), its columns are 'time', 'q_1'\n"
+    )
     five = pl.io.write_commands(tmp_path / "five.csv", u[:, :5], DT)
     assert f"{five}: 5 command columns (command_1 ..), the robot of {robot_file} has 6 joints" in refused("execute", five, "--robot", robot_file, "-o", out)
     assert "-o: the folder" in refused("execute", file, "--robot", robot_file, "-o", tmp_path / "no" / "log.csv")
