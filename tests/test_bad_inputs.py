@@ -4,7 +4,8 @@ are some), and leaves every input as it was.
 
 One row per case: ``(id, make, exception, match)``; ``make()`` returns ``(function, args,
 kwargs)``. Command-line cases call ``pathlearn.cli.main`` and turn exit code 2 into ``CliError``
-carrying what was printed on stderr.
+carrying what was printed on stderr; their files are in the sweep's folder (``f(name)``, written
+once per module by ``cli_files``), and a case that changes, adds or removes any file there fails.
 """
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ from __future__ import annotations
 import contextlib
 import copy
 import io
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -28,17 +31,44 @@ class CliError(Exception):
 
 def cli(*argv):
     def run():
+        before = _files()
         err = io.StringIO()
         with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
             try:
                 code = main(list(argv))
             except SystemExit as exc:  # argparse
                 code = exc.code
+        after = _files()
+        if after != before:
+            changed = sorted(name for name in before.keys() | after.keys() if before.get(name) != after.get(name))
+            raise AssertionError(f"exit code {code}: the files {changed} were changed, added or removed; stderr {err.getvalue()!r}")
         if code == 2:
+            if len(err.getvalue().splitlines()) != 1 and not err.getvalue().startswith("usage:"):  # argparse's own errors follow its usage
+                raise AssertionError(f"expected one line on stderr, got {err.getvalue()!r}")
             raise CliError(err.getvalue())
         raise AssertionError(f"exit code {code}, stderr {err.getvalue()!r}")
 
     return run, (), {}
+
+
+#: The sweep's folder of command-line input files (set by the ``cli_files`` fixture).
+SWEEP: dict[str, Path] = {}
+
+
+def f(name: str) -> str:
+    """A file (or a name for one) in the sweep's folder of command-line inputs."""
+    return str(SWEEP["folder"] / name)
+
+
+def named(name: str) -> str:
+    """A pattern for a message that starts with the file ``name`` of the sweep's folder."""
+    return re.escape(name) + ": "
+
+
+def _files() -> dict[str, bytes]:
+    """Every file under the sweep's folder and its bytes (empty before the fixture ran)."""
+    folder = SWEEP.get("folder")
+    return {} if folder is None else {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
 def call(fn, *args, **kwargs):
@@ -122,6 +152,58 @@ class ShortRuns:
     def execute(self, commands):
         run = self._plant.execute(commands)
         return pl.Run(dt=run.dt, command=np.asarray(run.command)[:-1], measured=np.asarray(run.measured)[:-1])
+
+
+def _csv(path: Path, header, columns) -> None:
+    rows = zip(*columns)
+    path.write_text("\n".join([",".join(header), *(",".join(repr(float(v)) for v in row) for row in rows)]) + "\n")
+
+
+def write_cli_files(folder: Path) -> None:
+    """Small inputs of the verbs at the sim's 8 ms (some wrong on purpose), N rows each."""
+    sim = '[robot]\nname = "r3"\njoints = 6\ndt = {}\n[connection]\nkind = "sim"\n'
+    (folder / "robot.toml").write_text(sim.format(0.008))
+    (folder / "fast.toml").write_text(sim.format(0.004))
+    (folder / "bad.toml").write_text(sim.format(-1))
+    t = np.arange(N) * 0.008
+    q = pl.kinematics.MANUTEC_R3_HOME + 0.02 * np.outer(1 - np.cos(2 * np.pi * np.arange(N) / (N - 1)), np.ones(6))  # rest to rest
+    commands = ["time", *(f"command_{i}" for i in range(1, 7))]
+    pl.io.write_commands(folder / "motion.csv", q, 0.008)
+    pl.io.write_commands(folder / "motion_deg.csv", q, 0.008, degrees=True)
+    pl.io.write_commands(folder / "motion_4ms.csv", q, 0.004)
+    pl.io.write_commands(folder / "five.csv", q[:, :5], 0.008)
+    jittery = t.copy()
+    jittery[10] += 0.002  # a quarter period off the grid
+    _csv(folder / "jitter.csv", commands, [jittery, *q.T])
+    joints = ["time", *(f"q_{i}" for i in range(1, 7))]
+    _csv(folder / "path.csv", joints, [t, *q.T])
+    _csv(folder / "path_deg.csv", joints, [t, *np.degrees(q).T])
+    _csv(folder / "nojoints.csv", ["time", "a_1", "a_2"], [t, q[:, 0], q[:, 1]])
+    run = pl.Run(dt=0.008, command=q, measured=q)
+    pl.io.write_log(folder / "log.csv", run)
+    pl.io.write_log(folder / "log_deg.csv", run, degrees=True)
+    pl.io.write_log(folder / "log_4ms.csv", pl.Run(dt=0.004, command=q, measured=q))
+    _csv(folder / "log_jitter.csv", [*commands, *(f"measured_{i}" for i in range(1, 7))], [jittery, *q.T, *q.T])
+    models = {"model.npz": 0.008, "model_4ms.npz": 0.004}
+    for name, dt in models.items():
+        pl.JointModels(dt=dt, command_dt=dt, n_t=(1,) * 6, g=([0.5, 0.5],) * 6, g0=np.zeros(6), noise_std=np.full(6, 1e-5)).save(folder / name)
+    for name, dt in (("ff.npz", 0.008), ("ff_4ms.npz", 0.004)):
+        pl.Feedforward.from_coefficients(np.tile([1.0, 0.0], (6, 1)), n_t=(1,) * 6, command_dt=dt).save(folder / name)
+    (folder / "existing.csv").write_text("mine\n")
+    (folder / "existing.npz").write_bytes(b"mine")
+    (folder / "afile").write_text("a file, not a folder\n")
+    (folder / "folder.csv").mkdir()
+    (folder / "evaluated").mkdir()
+    (folder / "evaluated" / "errors.json").write_text("{}\n")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def cli_files(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("cli-inputs")
+    write_cli_files(folder)
+    SWEEP["folder"] = folder
+    yield folder
+    SWEEP.clear()
 
 
 E = pl.ShapeError
@@ -450,8 +532,376 @@ CASES = [
     ("cli circle seed", lambda: cli("circle", "--seed", "-1"), CliError, "seed"),
     ("cli demo out under a file", lambda: cli("demo", "--out", "/etc/hostname/report"), CliError, "--out"),
     ("cli demo out unwritable", lambda: cli("demo", "--out", "/proc/pathlearn"), CliError, "--out"),
-    ("cli demo json folder", lambda: cli("demo", "--json", "/nonexistent/folder/r.json"), CliError, "--json"),
+    ("cli demo json under a file", lambda: cli("demo", "--json", f("afile/r.json")), CliError, "--json: .*afile is a file, not a folder"),
     ("cli unknown verb", lambda: cli("dance"), CliError, "invalid choice: 'dance'"),
+    # ------------------------------------------------------------ command line: the verbs that read files
+    ("cli excitation robot missing", lambda: cli("excitation", "--robot", f("none.toml"), "-o", f("m.csv")), CliError, "--robot: no such file: .*none.toml"),
+    (
+        "cli excitation robot bad",
+        lambda: cli("excitation", "--robot", f("bad.toml"), "-o", f("m.csv")),
+        CliError,
+        named("bad.toml") + r"\[robot\]\.dt: expected a positive",
+    ),
+    (
+        "cli excitation out folder missing",
+        lambda: cli("excitation", "--robot", f("robot.toml"), "-o", f("no/m.csv")),
+        CliError,
+        "-o: the folder .*no' of .*m.csv' does not exist",
+    ),
+    (
+        "cli excitation out under a file",
+        lambda: cli("excitation", "--robot", f("robot.toml"), "-o", f("afile/m.csv")),
+        CliError,
+        "-o: .*afile' is a file, not a folder",
+    ),
+    (
+        "cli excitation out is a folder",
+        lambda: cli("excitation", "--robot", f("robot.toml"), "-o", f("folder.csv")),
+        CliError,
+        "-o: .*folder.csv' is a folder, expected a file name",
+    ),
+    ("cli excitation out suffix", lambda: cli("excitation", "--robot", f("robot.toml"), "-o", f("m.txt")), CliError, "-o: expected a file ending in .csv"),
+    (
+        "cli excitation out exists",
+        lambda: cli("excitation", "--robot", f("robot.toml"), "-o", f("existing.csv")),
+        CliError,
+        "-o: .*existing.csv exists; use --force",
+    ),
+    (
+        "cli excitation period",
+        lambda: cli("excitation", "--robot", f("robot.toml"), "-o", f("m.csv"), "--period", "0.012"),
+        CliError,
+        "--period: expected a positive integer multiple of the robot period 0.008 s",
+    ),
+    (
+        "cli excitation samples",
+        lambda: cli("excitation", "--robot", f("robot.toml"), "-o", f("m.csv"), "--samples", "3"),
+        CliError,
+        "--samples: expected an integer >= 8, got 3",
+    ),
+    (
+        "cli execute missing",
+        lambda: cli("execute", f("none.csv"), "--robot", f("robot.toml"), "-o", f("log_out.csv")),
+        CliError,
+        "commands: no such file: .*none.csv",
+    ),
+    (
+        "cli execute robot missing",
+        lambda: cli("execute", f("motion.csv"), "--robot", f("none.toml"), "-o", f("log_out.csv")),
+        CliError,
+        "--robot: no such file: .*none.toml",
+    ),
+    (
+        "cli execute path not commands",
+        lambda: cli("execute", f("path.csv"), "--robot", f("robot.toml"), "-o", f("log_out.csv")),
+        CliError,
+        named("path.csv") + "no column 'command_1'; a command file has time, command_1 .. command_n",
+    ),
+    (
+        "cli execute joints",
+        lambda: cli("execute", f("five.csv"), "--robot", f("robot.toml"), "-o", f("log_out.csv")),
+        CliError,
+        named("five.csv") + r"5 command columns \(command_1 ..\), the robot of .*robot.toml has 6 joints",
+    ),
+    (
+        "cli execute degrees as radians",
+        lambda: cli("execute", f("motion_deg.csv"), "--robot", f("robot.toml"), "-o", f("log_out.csv")),
+        CliError,
+        named("motion_deg.csv")
+        + r"commands: sample 0, joint 1 is 20 rad, above position_max .*\(at time 0 s in the file, column command_2\); in degrees .* use --degrees; nothing was sent",
+    ),
+    (
+        "cli execute period",
+        lambda: cli("execute", f("motion_4ms.csv"), "--robot", f("robot.toml"), "-o", f("log_out.csv")),
+        CliError,
+        named("motion_4ms.csv") + "commands every 4 ms, the robot's period is 8 ms",
+    ),
+    (
+        "cli execute jitter",
+        lambda: cli("execute", f("jitter.csv"), "--robot", f("robot.toml"), "-o", f("log_out.csv")),
+        CliError,
+        named("jitter.csv") + "line 12, column 'time': .* off the uniform grid",
+    ),
+    (
+        "cli execute out folder missing",
+        lambda: cli("execute", f("motion.csv"), "--robot", f("robot.toml"), "-o", f("no/log.csv")),
+        CliError,
+        "-o: the folder .*no' of .*log.csv' does not exist",
+    ),
+    (
+        "cli execute out under a file",
+        lambda: cli("execute", f("motion.csv"), "--robot", f("robot.toml"), "-o", f("afile/log.csv")),
+        CliError,
+        "-o: .*afile' is a file, not a folder",
+    ),
+    (
+        "cli execute out exists",
+        lambda: cli("execute", f("motion.csv"), "--robot", f("robot.toml"), "-o", f("existing.csv")),
+        CliError,
+        "-o: .*existing.csv exists; use --force",
+    ),
+    ("cli identify missing", lambda: cli("identify", f("none.csv"), "-o", f("m.npz")), CliError, "log: no such file: .*none.csv"),
+    ("cli identify columns", lambda: cli("identify", f("motion.csv"), "-o", f("m.npz")), CliError, named("motion.csv") + "no column 'measured_1'"),
+    ("cli identify columns spec", lambda: cli("identify", f("log.csv"), "-o", f("m.npz"), "--columns", "time"), CliError, "--columns: expected items key=name"),
+    ("cli identify jitter", lambda: cli("identify", f("log_jitter.csv"), "-o", f("m.npz")), CliError, named("log_jitter.csv") + "line 12, column 'time'"),
+    (
+        "cli identify period",
+        lambda: cli("identify", f("log.csv"), "-o", f("m.npz"), "--period", "0.012"),
+        CliError,
+        "--period: expected a positive integer multiple of the log period 0.008 s",
+    ),
+    (
+        "cli identify too short",
+        lambda: cli("identify", f("log.csv"), "-o", f("m.npz")),
+        CliError,
+        named("log.csv") + r"u: too few samples .*\(--max-n-t, --max-n-g\)",
+    ),
+    ("cli identify n_g", lambda: cli("identify", f("log.csv"), "-o", f("m.npz"), "--n-g", "0"), CliError, "--n-g: expected an integer >= 1, got 0"),
+    ("cli identify n_t", lambda: cli("identify", f("log.csv"), "-o", f("m.npz"), "--n-t", "-2"), CliError, "--n-t: expected an integer >= 0, got -2"),
+    ("cli identify n_g text", lambda: cli("identify", f("log.csv"), "-o", f("m.npz"), "--n-g", "five"), CliError, "--n-g: invalid int value: 'five'"),
+    ("cli identify out folder missing", lambda: cli("identify", f("log.csv"), "-o", f("no/m.npz")), CliError, "-o: the folder .*no of .*m.npz does not exist"),
+    ("cli identify out under a file", lambda: cli("identify", f("log.csv"), "-o", f("afile/m.npz")), CliError, "-o: .*afile is a file, not a folder"),
+    ("cli identify out exists", lambda: cli("identify", f("log.csv"), "-o", f("existing")), CliError, "-o: .*existing.npz exists; use --force"),
+    (
+        "cli learn missing",
+        lambda: cli("learn", f("none.csv"), "--robot", f("robot.toml"), "--model", f("model.npz"), "-o", f("l.csv")),
+        CliError,
+        "path: no such file: .*none.csv",
+    ),
+    (
+        "cli learn robot missing",
+        lambda: cli("learn", f("path.csv"), "--robot", f("none.toml"), "--model", f("model.npz"), "-o", f("l.csv")),
+        CliError,
+        "--robot: no such file",
+    ),
+    (
+        "cli learn model missing",
+        lambda: cli("learn", f("path.csv"), "--robot", f("robot.toml"), "--model", f("none.npz"), "-o", f("l.csv")),
+        CliError,
+        "--model: no such file",
+    ),
+    (
+        "cli learn model not a model",
+        lambda: cli("learn", f("path.csv"), "--robot", f("robot.toml"), "--model", f("ff.npz"), "-o", f("l.csv")),
+        CliError,
+        named("ff.npz"),
+    ),
+    (
+        "cli learn model period",
+        lambda: cli("learn", f("path.csv"), "--robot", f("robot.toml"), "--model", f("model_4ms.npz"), "-o", f("l.csv")),
+        CliError,
+        "--model: .*model_4ms.npz was identified from commands every 4 ms, the robot's period is 8 ms",
+    ),
+    (
+        "cli learn degrees as radians",
+        lambda: cli("learn", f("path_deg.csv"), "--robot", f("robot.toml"), "--model", f("model.npz"), "-o", f("l.csv")),
+        CliError,
+        named("path_deg.csv") + r"the path: sample 0, joint 1 is 20 rad, above position_max .*column q_2\); in degrees .* use --degrees",
+    ),
+    (
+        "cli learn columns",
+        lambda: cli("learn", f("nojoints.csv"), "--robot", f("robot.toml"), "--model", f("model.npz"), "-o", f("l.csv")),
+        CliError,
+        named("nojoints.csv") + "expected a joint path",
+    ),
+    (
+        "cli learn out exists",
+        lambda: cli("learn", f("path.csv"), "--robot", f("robot.toml"), "--model", f("model.npz"), "-o", f("existing.csv")),
+        CliError,
+        "-o: .*existing.csv exists; use --force",
+    ),
+    (
+        "cli learn out folder missing",
+        lambda: cli("learn", f("path.csv"), "--robot", f("robot.toml"), "--model", f("model.npz"), "-o", f("no/l.csv")),
+        CliError,
+        "-o: the folder",
+    ),
+    (
+        "cli learn log under a file",
+        lambda: cli("learn", f("path.csv"), "--robot", f("robot.toml"), "--model", f("model.npz"), "-o", f("l.csv"), "--log", f("afile/log.csv")),
+        CliError,
+        "--log: .*afile' is a file, not a folder",
+    ),
+    (
+        "cli fit path missing",
+        lambda: cli("fit", f("none.csv"), f("motion.csv"), "--model", f("model.npz"), "-o", f("ff_out.npz")),
+        CliError,
+        "path: no such file: .*none.csv",
+    ),
+    (
+        "cli fit learned missing",
+        lambda: cli("fit", f("path.csv"), f("none.csv"), "--model", f("model.npz"), "-o", f("ff_out.npz")),
+        CliError,
+        "learned: no such file: .*none.csv",
+    ),
+    (
+        "cli fit model missing",
+        lambda: cli("fit", f("path.csv"), f("motion.csv"), "--model", f("none.npz"), "-o", f("ff_out.npz")),
+        CliError,
+        "--model: no such file",
+    ),
+    (
+        "cli fit pairs",
+        lambda: cli("fit", f("path.csv"), "--model", f("model.npz"), "-o", f("ff_out.npz")),
+        CliError,
+        "expected pairs PATH LEARNED, got 1 file name",
+    ),
+    (
+        "cli fit model period",
+        lambda: cli("fit", f("path.csv"), f("motion.csv"), "--model", f("model.npz"), "--robot", f("fast.toml"), "-o", f("ff_out.npz")),
+        CliError,
+        "--model: .*model.npz was identified from commands every 8 ms, the robot's period is 4 ms",
+    ),
+    (
+        "cli fit learned period",
+        lambda: cli("fit", f("path.csv"), f("motion_4ms.csv"), "--model", f("model.npz"), "-o", f("ff_out.npz")),
+        CliError,
+        named("motion_4ms.csv") + "commands every 4 ms, expected the model's command period 8 ms",
+    ),
+    (
+        "cli fit learned columns",
+        lambda: cli("fit", f("path.csv"), f("path.csv"), "--model", f("model.npz"), "-o", f("ff_out.npz")),
+        CliError,
+        named("path.csv") + "no column 'command_1'",
+    ),
+    (
+        "cli fit learned joints",
+        lambda: cli("fit", f("path.csv"), f("five.csv"), "--model", f("model.npz"), "-o", f("ff_out.npz")),
+        CliError,
+        named("five.csv") + r"\(40, 5\) commands",
+    ),
+    (
+        "cli fit out exists",
+        lambda: cli("fit", f("path.csv"), f("motion.csv"), "--model", f("model.npz"), "-o", f("existing.npz")),
+        CliError,
+        "-o: .*existing.npz exists; use --force",
+    ),
+    (
+        "cli fit out under a file",
+        lambda: cli("fit", f("path.csv"), f("motion.csv"), "--model", f("model.npz"), "-o", f("afile/ff.npz")),
+        CliError,
+        "-o: .*afile is a file, not a folder",
+    ),
+    (
+        "cli apply missing",
+        lambda: cli("apply", f("none.csv"), "--ff", f("ff.npz"), "--robot", f("robot.toml"), "-o", f("c.csv")),
+        CliError,
+        "path: no such file: .*none.csv",
+    ),
+    (
+        "cli apply ff missing",
+        lambda: cli("apply", f("path.csv"), "--ff", f("none.npz"), "--robot", f("robot.toml"), "-o", f("c.csv")),
+        CliError,
+        "--ff: no such file",
+    ),
+    (
+        "cli apply ff not a filter",
+        lambda: cli("apply", f("path.csv"), "--ff", f("model.npz"), "--robot", f("robot.toml"), "-o", f("c.csv")),
+        CliError,
+        named("model.npz"),
+    ),
+    (
+        "cli apply robot missing",
+        lambda: cli("apply", f("path.csv"), "--ff", f("ff.npz"), "--robot", f("none.toml"), "-o", f("c.csv")),
+        CliError,
+        "--robot: no such file",
+    ),
+    (
+        "cli apply ff period",
+        lambda: cli("apply", f("path.csv"), "--ff", f("ff_4ms.npz"), "--robot", f("robot.toml"), "-o", f("c.csv")),
+        CliError,
+        "--ff: .*ff_4ms.npz was fitted at a command period of 4 ms, the robot's is 8 ms",
+    ),
+    (
+        "cli apply degrees as radians",
+        lambda: cli("apply", f("path_deg.csv"), "--ff", f("ff.npz"), "--robot", f("robot.toml"), "-o", f("c.csv")),
+        CliError,
+        named("path_deg.csv") + r"the path: sample 0, joint 1 is 20 rad.*column q_2\); in degrees .* use --degrees",
+    ),
+    (
+        "cli apply commands not a path",
+        lambda: cli("apply", f("motion.csv"), "--ff", f("ff.npz"), "--robot", f("robot.toml"), "-o", f("c.csv")),
+        CliError,
+        named("motion.csv") + "expected a joint path",
+    ),
+    (
+        "cli apply out exists",
+        lambda: cli("apply", f("path.csv"), "--ff", f("ff.npz"), "--robot", f("robot.toml"), "-o", f("existing.csv")),
+        CliError,
+        "-o: .*existing.csv exists; use --force",
+    ),
+    (
+        "cli apply out folder missing",
+        lambda: cli("apply", f("path.csv"), "--ff", f("ff.npz"), "--robot", f("robot.toml"), "-o", f("no/c.csv")),
+        CliError,
+        "-o: the folder",
+    ),
+    (
+        "cli apply out under a file",
+        lambda: cli("apply", f("path.csv"), "--ff", f("ff.npz"), "--robot", f("robot.toml"), "-o", f("afile/c.csv")),
+        CliError,
+        "-o: .*afile' is a file, not a folder",
+    ),
+    (
+        "cli evaluate missing",
+        lambda: cli("evaluate", f("none.csv"), "--path", f("path.csv"), "--robot", f("robot.toml")),
+        CliError,
+        "log: no such file: .*none.csv",
+    ),
+    (
+        "cli evaluate path missing",
+        lambda: cli("evaluate", f("log.csv"), "--path", f("none.csv"), "--robot", f("robot.toml")),
+        CliError,
+        "--path: no such file: .*none.csv",
+    ),
+    (
+        "cli evaluate robot missing",
+        lambda: cli("evaluate", f("log.csv"), "--path", f("path.csv"), "--robot", f("none.toml")),
+        CliError,
+        "--robot: no such file",
+    ),
+    (
+        "cli evaluate columns",
+        lambda: cli("evaluate", f("motion.csv"), "--path", f("path.csv"), "--robot", f("robot.toml")),
+        CliError,
+        named("motion.csv") + "no column 'measured_1'",
+    ),
+    (
+        "cli evaluate period",
+        lambda: cli("evaluate", f("log_4ms.csv"), "--path", f("path.csv"), "--robot", f("robot.toml")),
+        CliError,
+        named("log_4ms.csv") + "rows every 4 ms, the robot's period is 8 ms",
+    ),
+    (
+        "cli evaluate jitter",
+        lambda: cli("evaluate", f("log_jitter.csv"), "--path", f("path.csv"), "--robot", f("robot.toml")),
+        CliError,
+        named("log_jitter.csv") + "line 12, column 'time'",
+    ),
+    (
+        "cli evaluate degrees as radians",
+        lambda: cli("evaluate", f("log_deg.csv"), "--path", f("path.csv"), "--robot", f("robot.toml")),
+        CliError,
+        named("log_deg.csv") + r"data row 1, column measured_2 is 20 rad, more than 0.05 rad outside the position limits .*use --degrees",
+    ),
+    (
+        "cli evaluate path shape",
+        lambda: cli("evaluate", f("log.csv"), "--path", f("motion.csv"), "--robot", f("robot.toml")),
+        CliError,
+        named("motion.csv") + "expected a joint path",
+    ),
+    (
+        "cli evaluate out under a file",
+        lambda: cli("evaluate", f("log.csv"), "--path", f("path.csv"), "--robot", f("robot.toml"), "--out", f("afile/e")),
+        CliError,
+        "--out: .*afile is a file, not a folder",
+    ),
+    (
+        "cli evaluate out exists",
+        lambda: cli("evaluate", f("log.csv"), "--path", f("path.csv"), "--robot", f("robot.toml"), "--out", f("evaluated")),
+        CliError,
+        "--out: .*evaluated holds errors.json; use --force",
+    ),
 ]
 
 
@@ -482,3 +932,5 @@ def test_bad_input_is_refused_clearly_and_left_alone(make, error, match):
 def test_the_sweep_covers_every_public_entry_point():
     assert len(CASES) >= 80
     assert len({i for i, *_ in CASES}) == len(CASES)
+    verbs = {i.split()[1] for i, *_ in CASES if i.startswith("cli ")}
+    assert verbs >= {"excitation", "execute", "identify", "learn", "fit", "apply", "evaluate"}  # every verb that reads files
