@@ -86,6 +86,27 @@ def robot(path: str):
         return load_robot(path)
 
 
+def command_file(name: str, dt: float, *, degrees: bool = False, flag: str = "commands"):
+    """The command file ``name`` (``time, command_1..command_n``) as pl.io.read_path reads it at
+    ``dt`` (a PathFile: check ``resampled_from``, commands are not to be resampled). A missing
+    file is reported under ``flag``; a file without ``command_1`` says what a command file is."""
+    import pathlearn as pl
+
+    from ..errors import FormatError
+    from ..io._tables import Table
+
+    with named(flag):
+        try:
+            return pl.io.read_path(name, dt=dt, kind="joint", degrees=degrees, columns={"q": "command_{}"})
+        except FormatError as exc:
+            if "no column 'command_1'" not in str(exc):
+                raise
+            header = Table(name).header
+            shown = ", ".join(map(repr, header[:12])) + (", ..." if len(header) > 12 else "")
+            what = "a command file has time, command_1 .. command_n (as excitation, learn and apply write them)"
+            raise FormatError(f"{name}: no column 'command_1'; {what}, its columns are {shown}") from None
+
+
 def within_limits(bot, q, *, file: str, what: str, column: str | None = None, start: float = 0.0, degrees: bool = False, then: str = ""):
     """``q`` (read from ``file``) checked against the robot's limits, from rest where the robot
     starts from rest; returns it as an array. A violation is a LimitError (exit 2) told in the

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._common import named, table_output, within_limits
+from ._common import command_file, named, table_output, within_limits
 
 EPILOG = """\
 COMMANDS is a command file `time, command_1..command_n` (rad; --degrees for degrees) as
@@ -36,17 +36,6 @@ example:
 """
 
 
-#: What a command file is, for a file that is not one.
-COMMAND_FILE = "a command file has time, command_1 .. command_n (as excitation, learn and apply write them)"
-
-
-def _header(name: str) -> str:
-    from ..io._tables import Table
-
-    header = Table(name).header
-    return ", ".join(map(repr, header[:12])) + (", ..." if len(header) > 12 else "")
-
-
 def partial_name(out: Path) -> Path:
     """The first free name of ``out``'s partial log: ``log.partial.csv``, ``log.partial-2.csv``, ..."""
     for i in itertools.count(1):
@@ -67,19 +56,12 @@ def run(args) -> int:
     out = table_output("-o", args.output, args.force)
     import pathlearn as pl
 
-    from ..errors import FormatError
     from ..robots.adapter import ControllerAdapter, ControllerError
 
     with named("--robot"):
         description = pl.io.read_robot(args.robot)
     bot = description.build()
-    with named("commands"):
-        try:
-            commands = pl.io.read_path(args.commands, dt=bot.dt, kind="joint", degrees=args.degrees, columns={"q": "command_{}"})
-        except FormatError as exc:
-            if "no column 'command_1'" not in str(exc):
-                raise
-            raise FormatError(f"{args.commands}: no column 'command_1'; {COMMAND_FILE}, its columns are {_header(args.commands)}") from None
+    commands = command_file(args.commands, bot.dt, degrees=args.degrees)
     if commands.resampled_from is not None:
         raise ValueError(
             f"{args.commands}: commands every {commands.source_dt * 1e3:g} ms, the robot's period is {bot.dt * 1e3:g} ms ({args.robot}); "
