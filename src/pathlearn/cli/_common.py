@@ -42,6 +42,8 @@ def npz_output(flag: str, path: str, force: bool) -> Path:
     if out.is_dir():
         raise ValueError(f"{flag}: {out} is a folder, expected a file name")
     if not out.parent.is_dir():
+        if out.parent.exists():
+            raise ValueError(f"{flag}: {out.parent} is a file, not a folder, so {out} cannot be written")
         raise ValueError(f"{flag}: the folder {out.parent} of {out} does not exist")
     if out.exists() and not force:
         raise ValueError(f"{flag}: {out} exists; use --force to overwrite it")
@@ -84,10 +86,56 @@ def robot(path: str):
         return load_robot(path)
 
 
+def command_file(name: str, dt: float, *, degrees: bool = False, flag: str = "commands"):
+    """The command file ``name`` (``time, command_1..command_n``) as pl.io.read_path reads it at
+    ``dt`` (a PathFile: check ``resampled_from``, commands are not to be resampled). A missing
+    file is reported under ``flag``; a file without ``command_1`` says what a command file is."""
+    import pathlearn as pl
+
+    from ..errors import FormatError
+    from ..io._tables import Table
+
+    with named(flag):
+        try:
+            return pl.io.read_path(name, dt=dt, kind="joint", degrees=degrees, columns={"q": "command_{}"})
+        except FormatError as exc:
+            if "no column 'command_1'" not in str(exc):
+                raise
+            header = Table(name).header
+            shown = ", ".join(map(repr, header[:12])) + (", ..." if len(header) > 12 else "")
+            what = "a command file has time, command_1 .. command_n (as excitation, learn and apply write them)"
+            raise FormatError(f"{name}: no column 'command_1'; {what}, its columns are {shown}") from None
+
+
+def within_limits(bot, q, *, file: str, what: str, column: str | None = None, start: float = 0.0, degrees: bool = False, then: str = ""):
+    """``q`` (read from ``file``) checked against the robot's limits, from rest where the robot
+    starts from rest; returns it as an array. A violation is a LimitError (exit 2) told in the
+    file's terms: the time in the file and the ``column`` (e.g. ``"q_{}"``; else the joint, from
+    1), with a hint when the angles are within the position limits in degrees; ``then`` is added
+    at its end (e.g. ``"; nothing was sent"``)."""
+    import numpy as np
+
+    from ..errors import LimitError
+
+    try:
+        return bot.limits.check(q, bot.dt, name=f"{file}: {what}", from_rest=bool(getattr(bot, "starts_from_rest", False)))
+    except LimitError as exc:
+        text = str(exc)
+        if exc.sample is not None and exc.joint is not None:
+            where = f"column {column.format(exc.joint + 1)}" if column else f"joint {exc.joint + 1}"
+            text += f" (at time {start + exc.sample * bot.dt:.6g} s in the file, {where})"
+        u = np.asarray(q, dtype=float)
+        lo, hi = bot.limits.position_min, bot.limits.position_max
+        if not degrees and ((u < lo) | (u > hi)).any() and not ((np.radians(u) < lo) | (np.radians(u) > hi)).any():
+            text += "; in degrees the file's angles would be within the position limits: if it is in degrees, use --degrees"
+        raise LimitError(text + then, sample=exc.sample, joint=exc.joint) from None
+
+
 def joint_path(name: str, bot, *, degrees: bool = False, robot_file: str | None = None, flag: str = "path"):
     """The joint path of file ``name`` at ``bot.dt`` (a Cartesian one through the robot's
-    kinematics); its resampling note printed. ValueError (exit 2) for a Cartesian path without
-    kinematics, naming ``robot_file`` when given."""
+    kinematics), checked against the robot's limits (:func:`within_limits`); its resampling note
+    printed. ValueError (exit 2) for a Cartesian path without kinematics, naming ``robot_file``
+    when given, or a path outside the limits, naming the file."""
     import pathlearn as pl
 
     with named(flag):
@@ -96,4 +144,6 @@ def joint_path(name: str, bot, *, degrees: bool = False, robot_file: str | None 
     if path.joints is None:
         where = f"([kinematics] in {robot_file})" if robot_file else "(a robot file with kinematics, --robot)"
         raise ValueError(f"{name}: a Cartesian path needs the robot's kinematics {where}")
+    column = "q_{}" if path.kind == "joint" else None
+    within_limits(bot, path.joints, file=name, what="the path", column=column, start=path.start_time, degrees=degrees)
     return path.joints

@@ -338,10 +338,10 @@ def sample_period(table: Table, t: np.ndarray, column: Column, jitter: float) ->
 
     The stamps must increase, without gaps (no interval above :data:`GAP` times the median
     one), and lie within ``jitter`` periods (plus 1e-9 of one, for rounding) of the uniform grid
-    ``t0 + k T`` fitted to them by least squares; ``T`` is given as the shortest decimal within
-    1e-9 of the fitted one. When the stamps are exactly ``t[0] + k * (t[1] - t[0])`` (as
-    :func:`write_table`'s callers write them), ``T`` is ``t[1] - t[0]`` exactly, so that a written
-    period reads back bit for bit.
+    ``t0 + k T`` fitted to them by least squares (else the row furthest off is named); ``T`` is
+    given as the shortest decimal within 1e-9 of the fitted one. When the stamps are exactly
+    ``t[0] + k * (t[1] - t[0])`` (as :func:`write_table`'s callers write them), ``T`` is
+    ``t[1] - t[0]`` exactly, so that a written period reads back bit for bit.
     """
     n = t.size
     step = np.diff(t)
@@ -364,7 +364,7 @@ def sample_period(table: Table, t: np.ndarray, column: Column, jitter: float) ->
     deviation = t - (start + np.arange(n) * period)
     over = np.abs(deviation) > (jitter + 1e-9) * period
     if over.any():
-        k = int(np.argmax(over))
+        k = int(np.argmax(np.abs(deviation)))  # the row furthest off (one stamp off also tilts the fitted grid at the ends)
         raise FormatError(
             f"{table.cell(k, column)}: {float(t[k])!r} s is {deviation[k]:+.3g} s off the uniform grid {start:.9g} s + k * {period:.6g} s, "
             f"more than jitter = {jitter:g} of the period ({jitter * period:.3g} s)"
@@ -404,6 +404,8 @@ def output_path(path, *, overwrite: bool, name: str = "path") -> Path:
     if out.is_dir():
         raise IsADirectoryError(f"{name}: {str(out)!r} is a folder, expected a file name")
     if not out.parent.is_dir():
+        if out.parent.exists():
+            raise NotADirectoryError(f"{name}: {str(out.parent)!r} is a file, not a folder, so {str(out)!r} cannot be written")
         raise FileNotFoundError(f"{name}: the folder {str(out.parent)!r} of {str(out)!r} does not exist")
     if out.exists() and not overwrite:
         raise FileExistsError(f"{name}: {str(out)!r} exists; pass overwrite=True to replace it")
@@ -423,8 +425,9 @@ def check_output(path, *, overwrite=False) -> Path:
 
     Raises
     ------
-    ValueError (unknown suffix), FileNotFoundError (no such folder), IsADirectoryError,
-    FileExistsError (an existing file without ``overwrite``), TypeError
+    ValueError (unknown suffix), FileNotFoundError (no such folder), NotADirectoryError (the
+    folder is a file), IsADirectoryError, FileExistsError (an existing file without
+    ``overwrite``), TypeError
     """
     return output_path(path, overwrite=overwrite)
 
