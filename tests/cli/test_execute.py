@@ -108,7 +108,7 @@ def test_bad_files_are_one_line_errors(refused, robot_file, commands, tmp_path, 
     err = refused("execute", path, "--robot", robot_file, "-o", out)
     assert (
         err
-        == f"pathlearn: error: {path}: no column 'command_1'; a command file has time, command_1 .. command_n (as excitation, learn and apply write them), its columns are 'time', 'q_1'\n"
+        == f"pathlearn: error: {path}: no column 'command_1'; a command file has time, command_1 .. command_n (as excitation, apply and learn --commands write them), its columns are 'time', 'q_1'\n"
     )
     five = pl.io.write_commands(tmp_path / "five.csv", u[:, :5], DT)
     assert f"{five}: 5 command columns (command_1 ..), the robot of {robot_file} has 6 joints" in refused("execute", five, "--robot", robot_file, "-o", out)

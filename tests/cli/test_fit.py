@@ -65,13 +65,15 @@ def test_bad_inputs_are_one_line_errors(refused, learned, tmp_path):
         iterations=1,
         progress=False,
     ).save(tmp_path / "at16.npz")
-    assert "at16.npz: learned with commands every 16 ms, expected the model's command period 8 ms" in refused(
+    assert "at16.npz: learned with commands every 16 ms, the model's command period is 8 ms" in refused(
         "fit", pairs[0], other, "--model", model_file, "-o", out
     )
     short = pl.io.write_commands(tmp_path / "short.csv", learned[4][0][:100], DT)
     assert "short.csv: (100, 6) commands (rows, joints), expected (251, 6) like" in refused("fit", pairs[0], short, "--model", model_file, "-o", out)
     slow = pl.io.write_commands(tmp_path / "slow.csv", learned[4][0][::2], 2 * DT)
-    assert "slow.csv: commands every 16 ms, expected the model's command period 8 ms" in refused("fit", pairs[0], slow, "--model", model_file, "-o", out)
+    assert "slow.csv: commands every 16 ms, the model's command period is 8 ms; commands are sent as they are" in refused(
+        "fit", pairs[0], slow, "--model", model_file, "-o", out
+    )
     fast = tmp_path / "fast.toml"
     fast.write_text('[robot]\njoints = 6\ndt = 0.004\n[connection]\nkind = "sim"\n')
     assert "the robot's period is 4 ms" in refused("fit", *pairs[:2], "--model", model_file, "--robot", fast, "-o", out)

@@ -86,10 +86,12 @@ def robot(path: str):
         return load_robot(path)
 
 
-def command_file(name: str, dt: float, *, degrees: bool = False, flag: str = "commands"):
+def command_file(name: str, dt: float, *, owner: str, source: str | None = None, degrees: bool = False, flag: str = "commands"):
     """The command file ``name`` (``time, command_1..command_n``) as pl.io.read_path reads it at
-    ``dt`` (a PathFile: check ``resampled_from``, commands are not to be resampled). A missing
-    file is reported under ``flag``; a file without ``command_1`` says what a command file is."""
+    ``dt`` s (a PathFile): a file at another period is refused, naming ``owner`` (whose period
+    ``dt`` is, e.g. "the robot's period", and the file it comes from, ``source``), since commands
+    are sent as they are. A missing file is
+    reported under ``flag``; a file without ``command_1`` says what a command file is."""
     import pathlearn as pl
 
     from ..errors import FormatError
@@ -97,14 +99,20 @@ def command_file(name: str, dt: float, *, degrees: bool = False, flag: str = "co
 
     with named(flag):
         try:
-            return pl.io.read_path(name, dt=dt, kind="joint", degrees=degrees, columns={"q": "command_{}"})
+            commands = pl.io.read_path(name, dt=dt, kind="joint", degrees=degrees, columns={"q": "command_{}"})
         except FormatError as exc:
             if "no column 'command_1'" not in str(exc):
                 raise
             header = Table(name).header
             shown = ", ".join(map(repr, header[:12])) + (", ..." if len(header) > 12 else "")
-            what = "a command file has time, command_1 .. command_n (as excitation, learn and apply write them)"
+            what = "a command file has time, command_1 .. command_n (as excitation, apply and learn --commands write them)"
             raise FormatError(f"{name}: no column 'command_1'; {what}, its columns are {shown}") from None
+    if commands.resampled_from is not None:
+        where = "" if source is None else f" ({source})"
+        raise ValueError(
+            f"{name}: commands every {commands.source_dt * 1e3:g} ms, {owner} is {dt * 1e3:g} ms{where}; commands are sent as they are, one row per cycle, not resampled"
+        )
+    return commands
 
 
 def within_limits(bot, q, *, file: str, what: str, column: str | None = None, start: float = 0.0, degrees: bool = False, then: str = ""):

@@ -14,7 +14,7 @@ from ._common import command_file, named, table_output, within_limits
 
 EPILOG = """\
 COMMANDS is a command file `time, command_1..command_n` (rad; --degrees for degrees) as
-`pathlearn excitation`, `learn` and `apply` write it, one row every robot period: a file at
+`pathlearn excitation`, `apply` and `learn --commands` write it, one row every robot period: a file at
 another period is refused, not resampled. The commands are checked against the robot file's
 limits before anything moves, then sent one row per cycle: kind = "sim" runs the simulated r3;
 kind = "rsi" or "egm" binds [connection].port and waits for the controller (its RSI or EGM
@@ -61,12 +61,7 @@ def run(args) -> int:
     with named("--robot"):
         description = pl.io.read_robot(args.robot)
     bot = description.build()
-    commands = command_file(args.commands, bot.dt, degrees=args.degrees)
-    if commands.resampled_from is not None:
-        raise ValueError(
-            f"{args.commands}: commands every {commands.source_dt * 1e3:g} ms, the robot's period is {bot.dt * 1e3:g} ms ({args.robot}); "
-            "commands are sent as they are, one row per cycle, not resampled"
-        )
+    commands = command_file(args.commands, bot.dt, owner="the robot's period", source=args.robot, degrees=args.degrees)
     u = commands.joints
     assert u is not None  # a joint file
     if u.shape[1] != bot.n_joints:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ._common import named, npz_output, robot
+from ._common import command_file, named, npz_output, robot
 
 EPILOG = """\
 Give pairs PATH LEARNED: a path (joint `time, q_1..q_n` in rad, or Cartesian `time, x, y, z[, qw,
@@ -21,7 +21,7 @@ example:
 def run(args) -> int:
     out = npz_output("-o", args.output, args.force)
     if len(args.pairs) % 2:
-        raise ValueError(f"expected pairs PATH LEARNED, got {len(args.pairs)} file names")
+        raise ValueError(f"expected pairs PATH LEARNED, got {len(args.pairs)} file name{'' if len(args.pairs) == 1 else 's'}")
     import pathlearn as pl
 
     with named("--model"):
@@ -52,21 +52,23 @@ def _learned_commands(name: str, dt: float):
     """The best commands of a LearnResult file (``.npz``) or a command table, at ``dt`` s."""
     import pathlearn as pl
 
-    with named("learned"):
-        if Path(name).suffix == ".npz":
+    if Path(name).suffix == ".npz":
+        with named("learned"):
             result = pl.LearnResult.load(name)
-            if abs(result.best_run.dt - dt) > 1e-12:
-                raise ValueError(f"{name}: learned with commands every {result.best_run.dt * 1e3:g} ms, expected the model's command period {dt * 1e3:g} ms")
-            return result.commands
-        commands = pl.io.read_path(name, dt=dt, kind="joint", columns={"q": "command_{}"})
-    if commands.resampled_from is not None:
-        raise ValueError(f"{name}: commands every {commands.source_dt * 1e3:g} ms, expected the model's command period {dt * 1e3:g} ms")
-    return commands.joints
+        if abs(result.best_run.dt - dt) > 1e-12:
+            raise ValueError(f"{name}: learned with commands every {result.best_run.dt * 1e3:g} ms, the model's command period is {dt * 1e3:g} ms")
+        return result.commands
+    return command_file(name, dt, owner="the model's command period", flag="learned").joints
 
 
 def add(sub, formatter) -> None:
     p = sub.add_parser("fit", help="fit the feedforward filter of eq. (4) to paths and their learned commands", formatter_class=formatter, epilog=EPILOG)
-    p.add_argument("pairs", nargs="+", metavar="PATH LEARNED", help="a path file and its learned command file; more pairs may follow")
+    p.add_argument(
+        "pairs",
+        nargs="+",
+        metavar="PATH LEARNED",
+        help="a path file and what was learned for it (.npz of pathlearn learn, or a command file); more pairs may follow",
+    )
     p.add_argument("--model", required=True, help="the identified model (JointModels.save, .npz)")
     p.add_argument("--robot", default=None, help="the robot description (TOML), for Cartesian paths and a check of the period")
     p.add_argument("--n-w", type=int, default=7, help="taps of the filter per joint (default 7)")
