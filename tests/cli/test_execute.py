@@ -199,6 +199,19 @@ def test_execute_through_kuka_rsi_on_the_simulated_controller(cli, tmp_path):
     np.testing.assert_allclose(log.measured, direct.measured, rtol=0, atol=1.01 * sim.resolution.max())  # to single encoder counts
 
 
+def test_through_a_controller_progress_counts_the_cycles_answered(cli, tmp_path):
+    sim = pl.sim.ManutecR3(dt=0.004)
+    port = free_port()
+    robot_file = rsi_robot_file(tmp_path / "kr.toml", port)
+    file = pl.io.write_commands(tmp_path / "motion.csv", motion(300, 0.004), 0.004)
+    with RsiController(sim, port=port):
+        code, _, err = cli("execute", file, "--robot", robot_file, "-o", tmp_path / "log.csv")
+    assert code == 0, err
+    lines = err.splitlines()
+    assert lines[0] == "executing 300 rows on kr ..." and lines[-1].startswith("done in ")
+    assert "controller cycles answered" in err
+
+
 def test_the_verb_is_listed_between_excitation_and_identify(capsys):
     with pytest.raises(SystemExit):
         main(["--help"])

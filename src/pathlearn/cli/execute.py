@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import itertools
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -72,14 +73,14 @@ def run(args) -> int:
     adapter = isinstance(bot, ControllerAdapter)
     session = bot if isinstance(bot, ControllerAdapter) else contextlib.nullcontext()  # with an adapter: its port released whatever happens
     if not args.no_progress:
-        print(f"executing {n} rows on {description.name} ...", end="", file=sys.stderr, flush=True)
+        print(f"executing {n} rows on {description.name} ...", end="\n" if adapter else "", file=sys.stderr, flush=True)
     started = time.perf_counter()
     try:
-        with session:
+        with session, _cycles_bar(bot if adapter and not args.no_progress else None):
             result = bot.execute(u)
     except BaseException as exc:
         if not args.no_progress:
-            print(" failed", file=sys.stderr, flush=True)
+            print("failed" if adapter else " failed", file=sys.stderr, flush=True)
         if isinstance(exc, ControllerError) and exc.run is not None:
             _save_partial(out, exc.run)
         if isinstance(exc, OSError) and adapter:  # connect() could not bind the port
@@ -87,7 +88,7 @@ def run(args) -> int:
             raise ValueError(f"--robot: {args.robot} ([connection].host, port): {why}") from None
         raise
     if not args.no_progress:
-        print(f" done in {time.perf_counter() - started:.3g} s", file=sys.stderr, flush=True)
+        print(f"{'' if adapter else ' '}done in {time.perf_counter() - started:.3g} s", file=sys.stderr, flush=True)
     written = pl.io.write_log(out, result, overwrite=args.force)
     print(f"wrote {written}: {result.n_samples} rows")
     error = 1e3 * np.abs(np.asarray(result.command) - np.asarray(result.measured))
@@ -100,6 +101,32 @@ def run(args) -> int:
             f"{len(result.safety)} safety-layer actions, {result.lead_in} cycles of approach and hold before the first row"
         )
     return 0
+
+
+@contextlib.contextmanager
+def _cycles_bar(adapter):
+    """While the body runs: a bar of the controller cycles answered (the adapter's packet count,
+    polled by a thread every 0.2 s; the approach and hold before row 0 count too). Nothing
+    without an adapter."""
+    if adapter is None:
+        yield
+        return
+    from tqdm import tqdm
+
+    done = threading.Event()
+
+    def poll() -> None:
+        with tqdm(desc="controller cycles answered", unit="cycle", file=sys.stderr, leave=False) as bar:
+            while not done.wait(0.2):
+                bar.update(adapter.stats.packets - bar.n)
+
+    thread = threading.Thread(target=poll, name="pathlearn-execute-progress", daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        done.set()
+        thread.join()
 
 
 def _save_partial(out: Path, recorded) -> None:
