@@ -148,7 +148,16 @@ def test_save_load_round_trip_is_exact(tmp_path, fitted):
 
 def test_estimator_contract():
     ff = Feedforward(n_w=4, prior_std=2.0)
-    assert vars(ff) == {"n_w": 4, "n_f": 0, "prior_std": 2.0, "force_prior_std": 1e-4}  # __init__ stores hyper-parameters only
+    assert vars(ff) == {
+        "n_w": 4,
+        "n_f": 0,
+        "prior_std": 2.0,
+        "force_prior_std": 1e-4,
+        "prior": "zero",
+        "n_r": 0,
+        "reversal_speed": 0.005,
+        "reversal_prior_std": 1e-3,
+    }  # __init__ stores hyper-parameters only
     for call in (lambda: ff.apply(np.zeros((5, 1))), ff.stream, lambda: ff.save("x")):
         with pytest.raises(pl.NotFittedError, match="not fitted yet"):
             call()
@@ -407,7 +416,7 @@ def test_save_load_keeps_the_force_taps(tmp_path, fitted5, rng):
     np.testing.assert_array_equal(loaded.apply(w, f), fitted5.apply(w, f))
     with np.load(path, allow_pickle=False) as data:
         meta = json.loads(str(data["metadata"]))
-    assert meta["format_version"] == 2 and meta["n_f"] == 3 and meta["units"]["r_f"] == "rad/(N m)"
+    assert meta["format_version"] == 3 and meta["n_f"] == 3 and meta["units"]["r_f"] == "rad/(N m)"
 
 
 def test_loads_format_version_1_as_eq4(tmp_path, fitted):
@@ -432,7 +441,7 @@ def test_loads_format_version_1_as_eq4(tmp_path, fitted):
     meta["format_version"] = 7
     with path.open("wb") as fh:
         np.savez(fh, metadata=np.array(json.dumps(meta)), r=fitted.r_, noise_std=fitted.noise_std_)
-    with pytest.raises(pl.FormatError, match="expected a pathlearn.Feedforward file of format version 1 or 2"):
+    with pytest.raises(pl.FormatError, match="expected a pathlearn.Feedforward file of format version 1 or 2 or 3"):
         Feedforward.load(path)
 
 

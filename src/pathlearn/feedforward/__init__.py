@@ -7,6 +7,6 @@ the predicted joint-space contact forces (``pathlearn.contact.predicted_joint_fo
 ``apply`` corrects a whole planned path, ``stream`` gives the online filter.
 """
 
-from .filter import Feedforward, FeedforwardStream, StreamState
+from .filter import PRIORS, Feedforward, FeedforwardStream, StreamState, preview_inverse
 
-__all__ = ["Feedforward", "FeedforwardStream", "StreamState"]
+__all__ = ["PRIORS", "Feedforward", "FeedforwardStream", "StreamState", "preview_inverse"]

@@ -12,6 +12,19 @@ sensed value. Joint ``j`` uses its own force ``f_j`` (the filters are decoupled 
 With ``n_f = 0`` (the default) this is eq. (4); with all forces zero eq. (5) *is* eq. (4): same
 coefficients and same commands, to the bit. Beyond the last sample the path and the predicted
 forces are held at their last values.
+
+Beyond the paper (opt-in, the defaults are the paper's eq. 4): ``prior="model"`` centres the prior
+of ``r_w`` on the identified model's preview inverse (:func:`preview_inverse`) instead of zero, so
+that what one training path leaves undetermined (a joint it never moves, frequencies it never
+excites) comes from the model; ``n_r > 0`` adds per joint the *reversal* taps
+
+.. math:: \\sum_{i=1}^{n_r} r_{ri}\\,\\overline{\\tanh(v(k + s\\,(n_t + 3 - i)) / v_r)}
+
+on the planned joint speed ``v`` (central differences of ``w``, the path held at both ends),
+each averaged over ``2 s + 1`` command samples centred on its tap: the friction that changes sign
+when a joint reverses, the residual eq. (4) leaves on the simulated r3 (see
+``benchmarks/bench_generalization.py``). They are stored and run as taps on every command sample,
+``r_r_`` at ``reversal_offsets_``.
 """
 
 from __future__ import annotations
@@ -29,10 +42,21 @@ from ..estimation import estimate
 from ..identification import JointModels
 from ..interfaces import TimeSeries
 
-__all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION"]
+__all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION", "PRIORS", "preview_inverse"]
 
-#: Version of the saved layout; :meth:`Feedforward.load` reads this one and version 1 (eq. 4 only).
-FORMAT_VERSION = 2
+#: Version of the saved layout; :meth:`Feedforward.load` reads this one, version 2 (no reversal
+#: taps) and version 1 (eq. 4 only).
+FORMAT_VERSION = 3
+#: What the prior of the position coefficients is centred on: zero (the paper) or the model's preview inverse.
+PRIORS = ("zero", "model")
+#: Model samples the reversal taps reach beyond the dead time (the newest is ``n_t + _REVERSAL_LEAD``).
+_REVERSAL_LEAD = 2
+#: Hz, bandwidth of the path spectrum the preview inverse is designed for (see preview_inverse).
+_BANDWIDTH = 1.0
+#: Ridge of the preview inverse's normal equations, relative to their mean diagonal.
+_RIDGE = 1e-8
+#: Frequencies of the preview inverse's design grid, (0, Nyquist].
+_N_FREQ = 2048
 #: Random-walk memory of the filter parameters, in multiples of the number of equations.
 _MEMORY = 100.0
 #: Force regressors whose largest magnitude is below this fraction of the largest force are zero
@@ -41,16 +65,31 @@ _NEGLIGIBLE_FORCE = 1e-12
 
 
 @njit(cache=True)
-def _emit(w, f, k, newest, r, rf, offsets, current, out):
+def _held(w, t, newest, j):
+    """Sample ``t`` of joint ``j`` from the ring ``w``, the path held before 0 and after ``newest``."""
+    if t < 0:
+        t = 0
+    elif t > newest:
+        t = newest
+    return w[t % w.shape[0], j]
+
+
+@njit(cache=True)
+def _emit(w, f, k, newest, r, rf, offsets, current, rr, roffsets, rscale, out):
     """Command row ``k`` from buffers ``w`` (positions) and ``f`` (predicted forces) holding
     sample ``t`` at row ``t % len(buffer)``, samples after ``newest`` replaced by ``newest`` (held),
     and the current force row ``current`` (n_joints,). The one formula both the offline and the
     streaming filters use, so they agree exactly. Without force taps (``rf`` has no columns) it
-    is eq. (4), and zero forces add exact zeros."""
+    is eq. (4), and zero forces add exact zeros; without reversal taps (``rr`` has no columns)
+    nothing else is added. A reversal tap at offset ``o`` adds ``rr * tanh(rscale (w(t + 1) -
+    w(t - 1)))`` at ``t = k + o``, the path held at both ends."""
     size, fsize = w.shape[0], f.shape[0]
     for j in range(r.shape[0]):
         wk = w[k % size, j]
         acc = wk
+        for i in range(rr.shape[1]):
+            t = k + roffsets[j, i]
+            acc += rr[j, i] * np.tanh(rscale * (_held(w, t + 1, newest, j) - _held(w, t - 1, newest, j)))
         for i in range(r.shape[1]):
             t = k + offsets[j, i]
             if t > newest:
@@ -65,15 +104,15 @@ def _emit(w, f, k, newest, r, rf, offsets, current, out):
 
 
 @njit(cache=True)
-def _apply(w, f, current, r, rf, offsets):
+def _apply(w, f, current, r, rf, offsets, rr, roffsets, rscale):
     out = np.empty_like(w)
     for k in range(w.shape[0]):
-        _emit(w, f, k, w.shape[0] - 1, r, rf, offsets, current[k], out[k])
+        _emit(w, f, k, w.shape[0] - 1, r, rf, offsets, current[k], rr, roffsets, rscale, out[k])
     return out
 
 
 @njit(cache=True)
-def _push(ring, fring, count, chunk, fchunk, current, use_current, r, rf, offsets, lookahead, out):
+def _push(ring, fring, count, chunk, fchunk, current, use_current, r, rf, offsets, rr, roffsets, rscale, lookahead, out):
     """Append ``chunk`` rows (and ``fchunk`` forces when there are force taps) to the ring buffers
     (``count`` samples so far); write every command whose lookahead has arrived to ``out``, its
     current force from ``current`` (one row per command) if ``use_current`` else the predicted
@@ -90,7 +129,7 @@ def _push(ring, fring, count, chunk, fchunk, current, use_current, r, rf, offset
         k = newest - lookahead
         if k >= 0:
             cur = current[n_out] if use_current else fring[k % fsize]
-            _emit(ring, fring, k, newest, r, rf, offsets, cur, out[n_out])
+            _emit(ring, fring, k, newest, r, rf, offsets, cur, rr, roffsets, rscale, out[n_out])
             n_out += 1
     return n_out
 
@@ -101,15 +140,19 @@ class StreamState:
 
     Attributes
     ----------
-    buffer : (lookahead + 1, n_joints) rad, read-only; sample ``t`` sits at row ``t % len(buffer)``
+    buffer : (lookahead + 1 + past, n_joints) rad, read-only; sample ``t`` sits at row
+        ``t % len(buffer)`` (``past``: samples before the command's own that reversal taps read)
     count : int, samples received since the start of the path
     forces : (lookahead + 1, n_joints) N m or None, read-only, the predicted forces alike
         (None without force taps)
+    lookahead : int or None, samples between a command and the newest sample it needs
+        (None: ``len(buffer) - 1``, a filter without past taps)
     """
 
     buffer: np.ndarray
     count: int
     forces: np.ndarray | None = None
+    lookahead: int | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "buffer", readonly(self.buffer))
@@ -119,7 +162,8 @@ class StreamState:
     @property
     def emitted(self) -> int:
         """Commands already returned: ``max(count - lookahead, 0)``."""
-        return max(self.count - (self.buffer.shape[0] - 1), 0)
+        lookahead = self.buffer.shape[0] - 1 if self.lookahead is None else self.lookahead
+        return max(self.count - lookahead, 0)
 
 
 class FeedforwardStream:
@@ -135,12 +179,19 @@ class FeedforwardStream:
     :meth:`Feedforward.stream`.
     """
 
-    def __init__(self, r: np.ndarray, r_f: np.ndarray, offsets: np.ndarray, command_dt: float):
+    def __init__(self, r: np.ndarray, r_f: np.ndarray, offsets: np.ndarray, command_dt: float, reversal=None):
         self._r, self._rf, self._offsets = r, r_f, offsets
-        self.command_dt = command_dt
-        self.lookahead = int(offsets.max())
         n = r.shape[0]
-        self._ring = np.zeros((self.lookahead + 1, n))
+        # reversal taps: (coefficients, offsets, 1 / (2 dt v_r)); none: empty arrays
+        if reversal is None:
+            reversal = (np.zeros((n, 0)), np.zeros((n, 0), dtype=np.int64), 0.0)
+        self._rr: np.ndarray = reversal[0]
+        self._roffsets: np.ndarray = reversal[1]
+        self._rscale: float = float(reversal[2])
+        self.command_dt = command_dt
+        self.lookahead = _lookahead(offsets, self._roffsets)
+        past = max(0, 1 - int(self._roffsets.min())) if self._roffsets.size else 0
+        self._ring = np.zeros((self.lookahead + 1 + past, n))
         self._fring = np.zeros((self.lookahead + 1, n) if self.n_f else (1, n))
         self._count = 0
         self._row = np.empty((1, n))
@@ -156,7 +207,7 @@ class FeedforwardStream:
 
     @property
     def state(self) -> StreamState:
-        return StreamState(self._ring, self._count, self._fring if self.n_f else None)
+        return StreamState(self._ring, self._count, self._fring if self.n_f else None, self.lookahead)
 
     def completes(self, n_samples: int) -> int:
         """How many commands the next ``n_samples`` samples complete (rows ``current`` must have)."""
@@ -205,7 +256,23 @@ class FeedforwardStream:
         if current is not None:
             current = as_vector("current", current, size=self.n_joints, item="joint")[None, :]
         cur, use = self._current(current, self.completes(1))
-        n_out = _push(self._ring, self._fring, self._count, sample, force, cur, use, self._r, self._rf, self._offsets, self.lookahead, self._row)
+        n_out = _push(
+            self._ring,
+            self._fring,
+            self._count,
+            sample,
+            force,
+            cur,
+            use,
+            self._r,
+            self._rf,
+            self._offsets,
+            self._rr,
+            self._roffsets,
+            self._rscale,
+            self.lookahead,
+            self._row,
+        )
         self._count += 1
         return self._row[0].copy() if n_out else None
 
@@ -225,7 +292,23 @@ class FeedforwardStream:
         n_out = self.completes(chunk.shape[0])
         cur, use = self._current(current, n_out)
         out = np.empty_like(chunk)
-        n_out = _push(self._ring, self._fring, self._count, chunk, force, cur, use, self._r, self._rf, self._offsets, self.lookahead, out)
+        n_out = _push(
+            self._ring,
+            self._fring,
+            self._count,
+            chunk,
+            force,
+            cur,
+            use,
+            self._r,
+            self._rf,
+            self._offsets,
+            self._rr,
+            self._roffsets,
+            self._rscale,
+            self.lookahead,
+            out,
+        )
         self._count += chunk.shape[0]
         return out[:n_out]
 
@@ -239,9 +322,16 @@ class FeedforwardStream:
         out = np.empty((n_out, self.n_joints))
         for row, k in enumerate(range(first, self._count)):
             c = cur[row] if use else self._fring[k % self._fring.shape[0]]
-            _emit(self._ring, self._fring, k, self._count - 1, self._r, self._rf, self._offsets, c, out[row])
+            _emit(self._ring, self._fring, k, self._count - 1, self._r, self._rf, self._offsets, c, self._rr, self._roffsets, self._rscale, out[row])
         self.reset()
         return out
+
+
+def _lookahead(offsets: np.ndarray, roffsets: np.ndarray) -> int:
+    """Command samples of future path the taps need: the largest position/force offset, and one
+    beyond the largest reversal offset (its speed is a central difference)."""
+    ahead = int(offsets.max()) if offsets.size else 0
+    return max(ahead, int(roffsets.max()) + 1) if roffsets.size else ahead
 
 
 def _as_paths(value) -> list:
@@ -254,6 +344,90 @@ def _regressors(x: np.ndarray, base: np.ndarray, offsets: np.ndarray) -> np.ndar
     force block (``x = f_hat``, ``base = f``)."""
     n = x.shape[0]
     return x[np.minimum(np.arange(n)[:, None] + offsets, n - 1)] - base[:, None]
+
+
+def preview_inverse(model: JointModels, n_w: int = 7, *, bandwidth: float = _BANDWIDTH) -> np.ndarray:
+    """The model's preview inverse: coefficients ``r_w`` (n_joints, n_w) rad/rad of eq. (4) that
+    make each joint's model of eq. (1) follow a path best, by least squares over a path spectrum.
+
+    At the model period, eq. (4) is ``R(z) = 1 + sum_i r_i (z^(n_t + i) - 1)`` and the model
+    ``G(z) = sum_l g_l z^-(n_t + l)`` (its taps scaled to unit static gain, which eq. 4 cannot
+    change). The coefficients minimise ``sum_w S(w) |1 - G(w) R(w)|²`` on 2048 frequencies in
+    (0, pi] (with a ridge of 1e-8 of the normal equations' mean diagonal) for the spectrum of a path whose acceleration is white up to ``bandwidth`` Hz and
+    falls with the fourth power beyond, ``S(w) = w^-4 / (1 + (f / bandwidth)^4)``. For a pure
+    dead time (``g = [1]``) this is the exact inverse ``r = (1, 0, ..., 0)``.
+
+    Parameters
+    ----------
+    model : JointModels
+    n_w : int, coefficients per joint
+    bandwidth : float, Hz
+
+    Returns
+    -------
+    (n_joints, n_w) rad/rad
+    """
+    if not isinstance(model, JointModels):
+        raise TypeError(f"model: expected JointModels, got {type(model).__name__}")
+    n_w = as_count("n_w", n_w, minimum=1)
+    bandwidth = as_positive("bandwidth", bandwidth)
+    omega = np.linspace(np.pi / _N_FREQ, np.pi, _N_FREQ)
+    z = np.exp(1j * omega)
+    freq = omega / (2 * np.pi * model.dt)
+    weight = omega**-4.0 / (1.0 + (freq / bandwidth) ** 4)
+    weight /= weight.sum()
+    out = np.empty((model.n_joints, n_w))
+    for j, (g, n_t) in enumerate(zip(model.g, model.n_t)):
+        gain = float(np.sum(g))
+        g = g / gain if gain != 0 else g
+        G = (z[:, None] ** -(n_t + np.arange(1, g.size + 1))) @ g
+        A = G[:, None] * (z[:, None] ** (n_t + np.arange(1, n_w + 1)) - 1.0)
+        b = 1.0 - G
+        normal = np.real(A.conj().T @ (weight[:, None] * A))
+        out[j] = np.linalg.solve(normal + _RIDGE * np.trace(normal) / n_w * np.eye(n_w), np.real(A.conj().T @ (weight * b)))
+    return out
+
+
+def _held_path(x: np.ndarray, t: np.ndarray) -> np.ndarray:
+    return x[np.clip(t, 0, x.shape[0] - 1)]
+
+
+def _reversal_offsets(n_t, stride: int, n_r: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per joint: the model taps' offsets (n_joints, n_r) ``stride (n_t + 3 - i)``, i = 1..n_r, and the
+    command-sample offsets (n_joints, stride (n_r - 1) + 2 stride + 1) their averaging windows cover."""
+    nt = np.asarray(n_t, dtype=np.int64)[:, None]
+    taps = stride * (nt + _REVERSAL_LEAD + 1 - np.arange(1, n_r + 1))
+    dense = stride * (nt + _REVERSAL_LEAD + 1 - n_r) - stride + np.arange(stride * (n_r - 1) + 2 * stride + 1)
+    return taps, dense
+
+
+def _reversal_signs(x: np.ndarray, scale: float) -> np.ndarray:
+    """``tanh(scale (x(t + 1) - x(t - 1)))`` (N,) of one joint's path ``x`` (N,), held at both ends."""
+    t = np.arange(x.shape[0])
+    return np.tanh(scale * (_held_path(x, t + 1) - _held_path(x, t - 1)))
+
+
+def _reversal_regressors(x: np.ndarray, taps: np.ndarray, stride: int, scale: float) -> np.ndarray:
+    """(N, n_r): the speed sign of ``x`` at ``k + tap``, averaged over ``2 stride + 1`` samples,
+    the path held at both ends (beyond them the sign is 0)."""
+    n = x.shape[0]
+    lo, hi = int(taps.min()) - stride, int(taps.max()) + stride
+    t = np.arange(lo, n + hi)  # every sample a window can reach
+    signs = np.tanh(scale * (_held_path(x, t + 1) - _held_path(x, t - 1)))
+    k = np.arange(n)[:, None, None] + taps[None, :, None] + np.arange(-stride, stride + 1)[None, None, :]
+    return signs[k - lo].mean(axis=2)
+
+
+def _dense_reversal(coef: np.ndarray, stride: int) -> np.ndarray:
+    """The window-averaged taps ``coef`` (n_r,) as coefficients on every command sample of the
+    dense offsets of :func:`_reversal_offsets` (newest last)."""
+    n_r = coef.size
+    dense = np.zeros(stride * (n_r - 1) + 2 * stride + 1)
+    width = 2 * stride + 1
+    for i, c in enumerate(coef):  # tap i sits at dense position stride (n_r - 1 - i) + stride
+        centre = stride * (n_r - 1 - i) + stride
+        dense[centre - stride : centre + stride + 1] += c / width
+    return dense
 
 
 class Feedforward:
@@ -273,6 +447,17 @@ class Feedforward:
         Prior standard deviation of each ``r_fi``. The default 1e-4 (0.1 mrad per N m of force
         change) is the order of a position servo's transient compliance: 10 to 100 urad per N m
         on the joints of the simulated Manutec r3.
+    prior : ``"zero"`` (default, the paper) or ``"model"``
+        What the prior of ``r_w`` is centred on: zero, or the model's preview inverse
+        (:func:`preview_inverse`), so that directions the training paths do not determine (a
+        joint they never move, frequencies they never excite) take the model's answer.
+    n_r : int
+        Number of reversal taps per joint (default 0: none, the paper). 11 (with ``prior="model"``)
+        is what ``benchmarks/bench_generalization.py`` chose on its validation paths.
+    reversal_speed : float rad/s
+        ``v_r`` of the reversal taps: planned joint speeds well below it count as a reversal.
+    reversal_prior_std : float rad
+        Prior standard deviation of each reversal coefficient (around zero).
 
     Attributes (after :meth:`fit`)
     ------------------------------
@@ -282,17 +467,49 @@ class Feedforward:
     stride_ : int, command samples per model sample
     command_dt_ : float, s, the command period the filter runs at
     noise_std_ : (n_joints,) rad, residual standard deviation of the fit
+    r_prior_ : (n_joints, n_w) rad/rad, read-only, the prior mean of ``r_w`` (zeros or the preview inverse)
+    r_r_ : (n_joints, n_dense) rad, read-only, the reversal taps on every command sample
+        (no columns without reversal taps), at ``reversal_offsets_``
     """
 
-    def __init__(self, n_w: int = 7, n_f: int = 0, *, prior_std: float = 1.0, force_prior_std: float = 1e-4):
+    def __init__(
+        self,
+        n_w: int = 7,
+        n_f: int = 0,
+        *,
+        prior_std: float = 1.0,
+        force_prior_std: float = 1e-4,
+        prior: str = "zero",
+        n_r: int = 0,
+        reversal_speed: float = 0.005,
+        reversal_prior_std: float = 1e-3,
+    ):
         self.n_w = n_w
         self.n_f = n_f
         self.prior_std = prior_std
         self.force_prior_std = force_prior_std
+        self.prior = prior
+        self.n_r = n_r
+        self.reversal_speed = reversal_speed
+        self.reversal_prior_std = reversal_prior_std
 
     @classmethod
     def from_coefficients(
-        cls, r, r_f=None, *, n_t, stride: int = 1, command_dt: float, noise_std=None, prior_std: float = 1.0, force_prior_std: float = 1e-4
+        cls,
+        r,
+        r_f=None,
+        *,
+        n_t,
+        stride: int = 1,
+        command_dt: float,
+        noise_std=None,
+        prior_std: float = 1.0,
+        force_prior_std: float = 1e-4,
+        r_r=None,
+        reversal_speed: float = 0.005,
+        r_prior=None,
+        prior: str = "zero",
+        reversal_prior_std: float = 1e-3,
     ) -> Feedforward:
         """A fitted filter from known coefficients (e.g. ported from elsewhere or written by hand).
 
@@ -304,26 +521,60 @@ class Feedforward:
         stride : int, command samples per model sample
         command_dt : float, s
         noise_std : (n_joints,) rad, optional (default 0)
+        r_r : (n_joints, stride (n_r + 1) + 1) rad, optional, reversal taps on every command sample
+            at the offsets ``reversal_offsets_`` (default none)
+        reversal_speed : float rad/s, ``v_r`` of the reversal taps
+        r_prior : (n_joints, n_w) rad/rad, optional, the prior mean the coefficients were fitted
+            around (default zeros)
         """
         r = as_table("r", r, rows="joint", columns="tap", n_columns="n_w")
         if r.shape[1] == 0:
             raise ShapeError(f"r: expected an array of shape (n_joints, n_w) with n_w >= 1, got shape {r.shape}")
-        r_f = np.zeros((r.shape[0], 0)) if r_f is None else as_table("r_f", r_f, rows="joint", columns="tap", n_rows=r.shape[0], n_columns="n_f")
-        ff = cls(n_w=r.shape[1], n_f=r_f.shape[1], prior_std=prior_std, force_prior_std=force_prior_std)
-        ff._set_learned(r, r_f, n_t, stride, command_dt, np.zeros(r.shape[0]) if noise_std is None else noise_std)
+        n = r.shape[0]
+        r_f = np.zeros((n, 0)) if r_f is None else as_table("r_f", r_f, rows="joint", columns="tap", n_rows=n, n_columns="n_f")
+        stride = as_count("stride", stride, minimum=1)
+        if r_r is not None and np.size(r_r) == 0 and np.shape(r_r)[:1] in ((n,), ()):
+            r_r = None  # a saved filter without reversal taps
+        r_r = np.zeros((n, 0)) if r_r is None else as_table("r_r", r_r, rows="joint", columns="tap", n_rows=n, n_columns="stride (n_r + 1) + 1")
+        n_r = 0
+        if r_r.shape[1]:
+            n_r, rest = divmod(r_r.shape[1] - 1, stride)
+            n_r -= 1
+            if rest or n_r < 1:
+                raise ShapeError(
+                    f"r_r: expected stride (n_r + 1) + 1 columns with n_r >= 1 (stride {stride}: {2 * stride + 1}, {3 * stride + 1}, ...), got {r_r.shape[1]}"
+                )
+        r_prior = np.zeros_like(r) if r_prior is None else as_table("r_prior", r_prior, rows="joint", columns="tap", n_rows=n, n_columns=r.shape[1])
+        ff = cls(
+            n_w=r.shape[1],
+            n_f=r_f.shape[1],
+            prior_std=prior_std,
+            force_prior_std=force_prior_std,
+            prior=prior,
+            n_r=n_r,
+            reversal_speed=reversal_speed,
+            reversal_prior_std=reversal_prior_std,
+        )
+        ff._set_learned(r, r_f, n_t, stride, command_dt, np.zeros(n) if noise_std is None else noise_std, r_r=r_r, r_prior=r_prior)
         return ff
 
-    def _set_learned(self, r, r_f, n_t, stride, command_dt, noise_std):
+    def _set_learned(self, r, r_f, n_t, stride, command_dt, noise_std, *, r_r=None, r_prior=None):
         n = r.shape[0]
         n_t = tuple(as_count(f"n_t[{j}]", v) for j, v in enumerate(n_t))
         if len(n_t) != n:
             raise ShapeError(f"n_t: expected {n} dead times (one per row of r), got {len(n_t)}")
+        if self.prior not in PRIORS:
+            raise ValueError(f"prior: expected one of {PRIORS}, got {self.prior!r}")
         self.r_ = readonly(as_table("r", r, rows="joint", columns="tap"))
         self.r_f_ = readonly(as_table("r_f", r_f, rows="joint", columns="tap"))
+        self.r_r_ = readonly(np.zeros((n, 0)) if r_r is None else as_table("r_r", r_r, rows="joint", columns="tap"))
+        self.r_prior_ = readonly(np.zeros_like(self.r_) if r_prior is None else as_table("r_prior", r_prior, rows="joint", columns="tap"))
         self.n_t_ = n_t
         self.stride_ = as_count("stride", stride, minimum=1)
         self.command_dt_ = check_dt("command_dt", command_dt)
         self.noise_std_ = readonly(as_vector("noise_std", noise_std, size=n, item="joint"))
+        if self.r_r_.shape[1]:
+            as_positive("reversal_speed", self.reversal_speed)
 
     def _check_fitted(self):
         if not hasattr(self, "r_"):
@@ -341,9 +592,25 @@ class Feedforward:
         return self._offsets(self.n_t_, self.stride_, max(self.r_.shape[1], self.r_f_.shape[1]))
 
     @property
+    def reversal_offsets_(self) -> np.ndarray:
+        """(n_joints, n_dense) int, offsets in command samples of the reversal taps ``r_r_``
+        (no columns without them): ``stride (n_t + 3 - n_r) - stride`` .. ``stride (n_t + 3) - 1``."""
+        self._check_fitted()
+        n_r = self.r_r_.shape[1] and (self.r_r_.shape[1] - 1) // self.stride_ - 1
+        if n_r == 0:
+            return np.zeros((self.r_.shape[0], 0), dtype=np.int64)
+        return _reversal_offsets(self.n_t_, self.stride_, n_r)[1]
+
+    @property
     def lookahead_(self) -> int:
-        """Command samples of future path the filter needs: ``stride (max n_t + max(n_w, n_f))``."""
-        return int(self.offsets_.max())
+        """Command samples of future path the filter needs: ``stride (max n_t + max(n_w, n_f))``,
+        or with reversal taps ``stride (max n_t + 3)`` if that is more."""
+        return _lookahead(self.offsets_, self.reversal_offsets_)
+
+    def _reversal(self):
+        """(r_r, offsets, 1 / (2 command_dt v_r)): the reversal taps as the kernel takes them."""
+        scale = 1.0 / (2.0 * self.command_dt_ * float(self.reversal_speed)) if self.r_r_.shape[1] else 0.0
+        return self.r_r_, self.reversal_offsets_, scale
 
     def fit(self, w, u_new, *, model: JointModels, forces=None, current=None) -> Feedforward:
         """Estimate ``r_w`` (and ``r_f``) per joint from desired paths and the commands learned for them.
@@ -374,6 +641,11 @@ class Feedforward:
         n_f = as_count("n_f", self.n_f)
         prior_std = as_positive("prior_std", self.prior_std)
         force_prior_std = as_positive("force_prior_std", self.force_prior_std)
+        if self.prior not in PRIORS:
+            raise ValueError(f"prior: expected one of {PRIORS}, got {self.prior!r}")
+        n_r = as_count("n_r", self.n_r)
+        reversal_speed = as_positive("reversal_speed", self.reversal_speed)
+        reversal_prior_std = as_positive("reversal_prior_std", self.reversal_prior_std)
         if not isinstance(model, JointModels):
             raise TypeError(f"model: expected JointModels, got {type(model).__name__}")
         ws, us = _as_paths(w), _as_paths(u_new)
@@ -392,7 +664,11 @@ class Feedforward:
         offsets = self._offsets(model.n_t, model.stride, max(n_w, n_f))
         scale = max((float(np.abs(f).max()) for f in fs), default=0.0)
         prior_var = np.concatenate([np.full(n_w, prior_std**2), np.full(n_f, force_prior_std**2)])
+        r0 = preview_inverse(model, n_w) if self.prior == "model" else np.zeros((n, n_w))
+        taps = _reversal_offsets(model.n_t, model.stride, n_r)[0]
+        rscale = 1.0 / (2.0 * model.command_dt * reversal_speed)
         r, r_f, noise = np.empty((n, n_w)), np.zeros((n, n_f)), np.empty(n)
+        r_r = np.zeros((n, model.stride * (n_r + 1) + 1 if n_r else 0))
         for j in range(n):
             phi = np.concatenate([_regressors(x[:, j], x[:, j], offsets[j, :n_w]) for x in ws])
             if n_f:
@@ -402,11 +678,18 @@ class Feedforward:
                 keep = np.concatenate([np.ones(n_w, dtype=bool), informative])
             else:
                 keep = np.ones(n_w, dtype=bool)
-            target = np.concatenate([y[:, j] - x[:, j] for x, y in zip(ws, us)])
-            theta, noise[j] = estimate(phi, target, prior_var=prior_var[keep], memory=np.full(phi.shape[1], _MEMORY * target.size))
-            r[j] = theta[:n_w]
-            r_f[j, keep[n_w:]] = theta[n_w:]
-        self._set_learned(r, r_f, model.n_t, model.stride, model.command_dt, noise)
+            variances = prior_var[keep]
+            if n_r:
+                phi = np.hstack([phi, np.concatenate([_reversal_regressors(x[:, j], taps[j], model.stride, rscale) for x in ws])])
+                variances = np.concatenate([variances, np.full(n_r, reversal_prior_std**2)])
+            # the prior is centred on r0: estimate the difference from it
+            target = np.concatenate([y[:, j] - x[:, j] for x, y in zip(ws, us)]) - phi[:, :n_w] @ r0[j]
+            theta, noise[j] = estimate(phi, target, prior_var=variances, memory=np.full(phi.shape[1], _MEMORY * target.size))
+            r[j] = r0[j] + theta[:n_w]
+            r_f[j, keep[n_w:]] = theta[n_w : phi.shape[1] - n_r]
+            if n_r:
+                r_r[j] = _dense_reversal(theta[phi.shape[1] - n_r :], model.stride)
+        self._set_learned(r, r_f, model.n_t, model.stride, model.command_dt, noise, r_r=r_r, r_prior=r0)
         return self
 
     @staticmethod
@@ -450,12 +733,12 @@ class Feedforward:
         w = as_signal("w", w, n_joints=self.r_.shape[0])
         fs, cs = self._path_forces(self.r_f_.shape[1], [w], forces, current, one_path=True)
         f, c = (fs[0], cs[0]) if fs else (np.zeros_like(w), np.zeros_like(w))
-        return TimeSeries(_apply(w, f, c, self.r_, self.r_f_, self.offsets_), self.command_dt_)
+        return TimeSeries(_apply(w, f, c, self.r_, self.r_f_, self.offsets_, *self._reversal()), self.command_dt_)
 
     def stream(self) -> FeedforwardStream:
         """A fresh online filter (see :class:`FeedforwardStream`)."""
         self._check_fitted()
-        return FeedforwardStream(self.r_, self.r_f_, self.offsets_, self.command_dt_)
+        return FeedforwardStream(self.r_, self.r_f_, self.offsets_, self.command_dt_, self._reversal())
 
     def save(self, path) -> Path:
         """Write the fitted filter to ``path`` (``.npz`` appended if missing): coefficients plus JSON
@@ -464,7 +747,16 @@ class Feedforward:
         meta = {
             "format": "pathlearn.Feedforward",
             "format_version": FORMAT_VERSION,
-            "units": {"r": "rad/rad", "r_f": "rad/(N m)", "command_dt": "s", "noise_std": "rad", "n_t": "model samples"},
+            "units": {
+                "r": "rad/rad",
+                "r_f": "rad/(N m)",
+                "r_r": "rad",
+                "r_prior": "rad/rad",
+                "reversal_speed": "rad/s",
+                "command_dt": "s",
+                "noise_std": "rad",
+                "n_t": "model samples",
+            },
             "n_w": self.r_.shape[1],
             "n_f": self.r_f_.shape[1],
             "prior_std": float(self.prior_std),
@@ -472,17 +764,23 @@ class Feedforward:
             "n_t": list(self.n_t_),
             "stride": self.stride_,
             "command_dt": self.command_dt_,
+            "prior": self.prior,
+            "n_r": self.n_r,
+            "reversal_speed": float(self.reversal_speed),
+            "reversal_prior_std": float(self.reversal_prior_std),
         }
-        return _npzfile.write(path, meta, {"r": self.r_, "r_f": self.r_f_, "noise_std": self.noise_std_})
+        arrays = {"r": self.r_, "r_f": self.r_f_, "noise_std": self.noise_std_, "r_r": self.r_r_, "r_prior": self.r_prior_}
+        return _npzfile.write(path, meta, arrays)
 
     @classmethod
     def load(cls, path) -> Feedforward:
-        """Read a filter written by :meth:`save` (format version 2, or 1: eq. 4); the round trip is exact.
+        """Read a filter written by :meth:`save` (format version 3, or 2: no reversal taps, or 1:
+        eq. 4); the round trip is exact.
 
         Raises ``FileNotFoundError`` for a missing file and :class:`~pathlearn.FormatError`
         (naming the file) for anything wrong in it.
         """
-        path, meta, data = _npzfile.read(path, "pathlearn.Feedforward", (1, FORMAT_VERSION))
+        path, meta, data = _npzfile.read(path, "pathlearn.Feedforward", (1, 2, FORMAT_VERSION))
         with _npzfile.reading(path):
             r_f = data.get("r_f")
             return cls.from_coefficients(
@@ -494,4 +792,9 @@ class Feedforward:
                 noise_std=data["noise_std"],
                 prior_std=meta["prior_std"],
                 force_prior_std=meta.get("force_prior_std", 1e-4),
+                r_r=data.get("r_r"),
+                reversal_speed=meta.get("reversal_speed", 0.005),
+                r_prior=data.get("r_prior"),
+                prior=meta.get("prior", "zero"),
+                reversal_prior_std=meta.get("reversal_prior_std", 1e-3),
             )
