@@ -244,6 +244,163 @@ def ff_pose_mm(robot, q, ff) -> float:
     return pose_mm(robot, q, u)
 
 
+#: The feedforwards compared: label -> (Feedforward hyper-parameters, also trained on the learning and excitation runs)
+METHODS = {
+    "eq. (4) as the paper": (dict(n_w=7), False),
+    "+ model prior": (dict(n_w=7, prior="model"), False),
+    "reversal taps, zero prior": (dict(n_w=7, n_r=11), False),
+    "ours: model prior + reversal taps": (dict(n_w=7, prior="model", n_r=11), False),
+    "ours + runs and excitation as data": (dict(n_w=7, prior="model", n_r=11), True),
+}
+MAIN = ("eq. (4) as the paper", "ours: model prior + reversal taps")
+
+
+def fit_all(trained: Trained) -> dict:
+    """Every method's filter, fitted to the one training path (and, where said, to the pairs
+    (measured, command) of its learning runs and of the excitation run: commands that make the
+    robot follow what was measured)."""
+    out = {}
+    for label, (params, extra) in METHODS.items():
+        ws, us = [trained.q], [trained.learned.commands]
+        if extra:
+            runs = (*trained.learned.runs, trained.excitation)
+            ws += [pl.TimeSeries(np.asarray(r.measured), r.dt) for r in runs]
+            us += [pl.TimeSeries(np.asarray(r.command), r.dt) for r in runs]
+        out[label] = pl.Feedforward(**params).fit(ws, us, model=trained.model)
+    return out
+
+
+def run_suite(trained: Trained, ffs: dict, seed: int, iterations: int, quick: bool) -> dict:
+    """{case name: {"without", method labels..., "learning"} mm} over the suite."""
+    results = {}
+    for group in ("test", "validation"):
+        cases = [(i, c) for i, c in enumerate(SUITE) if c.group == group]
+        if quick:
+            cases = cases[: (len(cases) + 1) // 2]
+        for i, case in cases:
+            robot = robot_for(i, seed, case.payload)
+            q = joints_of(case, robot)
+            row = {"without": pose_mm(robot_for(i, seed, case.payload), q, q)}
+            for label, ff in ffs.items():
+                row[label] = ff_pose_mm(robot_for(i, seed, case.payload), q, ff)
+            learned = pl.learn_path(robot_for(i, seed, case.payload), q, trained.model, iterations=iterations, progress=False)
+            row["learning"] = 1e3 * learned.history[learned.best_iteration].cartesian.pose_mean
+            results[case.name] = (group, row)
+    return results
+
+
+def print_suite(results: dict) -> None:
+    cols = ("without", *MAIN, "learning")
+    heads = ("without", "eq. (4)", "ours", "learning")
+    print("\nmean Cartesian pose error, mm (factor over without); trained on ONE path (Table 2's first, 500 mm/s, 15 kg)")
+    print(f"  {'set':<10} {'path':<54} " + " ".join(f"{h:>16}" for h in heads))
+    for name, (group, row) in results.items():
+        cells = [f"{row['without']:8.3f}        "] + [f"{row[c]:8.4f} ({row['without'] / row[c]:5.0f}x)" for c in cols[1:]]
+        print(f"  {group:<10} {name:<54} " + " ".join(cells))
+
+
+def print_ablation(results: dict) -> None:
+    print("\nablation: each addition over eq. (4), mean / worst pose error mm and the smallest factor, per set")
+    print(f"  {'feedforward':<36} {'test mean':>9} {'worst':>7} {'min x':>6}   {'valid. mean':>11} {'worst':>7} {'min x':>6}")
+    for label in (*METHODS, "learning"):
+        cells = []
+        for group in ("test", "validation"):
+            rows = [row for g, row in results.values() if g == group]
+            errs = np.array([row[label] for row in rows])
+            factor = min(row["without"] / row[label] for row in rows)
+            cells.append(f"{errs.mean():9.4f} {errs.max():7.4f} {factor:6.0f}")
+        print(f"  {label:<36} {cells[0]}   {'':>2}{cells[1]}")
+
+
+# --------------------------------------------------------------------------- the linear plant
+
+PLANT_TRAIN_HZ = 0.5
+PLANT_VALIDATION_HZ = (0.8, 2.0)
+PLANT_TEST_HZ = (0.2, 1.5, 2.5)
+
+
+def _plant(seed: int):
+    return pl.sim.LinearPlant.second_order(
+        [30.0, 40.0, 50.0, 35.0, 60.0, 45.0], [0.6, 0.7, 0.8, 0.5, 0.7, 0.9], n_t=[1, 2, 3, 2, 1, 2], resolution=1e-5, noise_std=2e-5, seed=seed
+    )
+
+
+def _sines(freq: float, seed: int, seconds: float = 6.0, rest: float = 0.5, amplitude: float = 0.2, dt: float = 0.008):
+    """Each joint one sine of ``freq`` Hz (random phase) under a sin² envelope, at rest before and after."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(round((seconds + 2 * rest) / dt)) + 1) * dt
+    envelope = np.sin(np.pi * np.clip((t - rest) / seconds, 0.0, 1.0)) ** 2
+    w = amplitude * envelope[:, None] * np.sin(2 * np.pi * freq * (t - rest)[:, None] + rng.uniform(0, 2 * np.pi, 6))
+    return pl.TimeSeries(w, dt)
+
+
+def run_plant(seed: int, iterations: int) -> None:
+    plant = _plant(seed)
+    run = plant.execute(pl.training_motion(plant, period=PERIOD, seed=seed))
+    model = pl.identify(run.command, run.measured, dt=run.dt, period=PERIOD)
+    w_train = _sines(PLANT_TRAIN_HZ, seed)
+    learned = pl.learn_path(plant, w_train, model, iterations=iterations, progress=False)
+    ffs = {label: pl.Feedforward(**params).fit(w_train, learned.commands, model=model) for label, (params, extra) in METHODS.items() if not extra}
+
+    def rms(w, u):  # joint error (true output), rad
+        return float(np.sqrt(np.mean((np.asarray(w) - _plant(seed + 1).execute(u).true) ** 2)))
+
+    print("\nlinear plant: six second-order joints (30-60 rad/s, damping 0.5-0.9, dead times 1-3 samples), noise and quantization;")
+    print(f"  identified n_t = {model.n_t}, n_g = {model.n_g} at {PERIOD * 1e3:g} ms; trained on sines of {PLANT_TRAIN_HZ} Hz")
+    print(f"  factor of the rms joint error over without; learning its own path: {rms(w_train, w_train) / rms(w_train, learned.commands):.0f}x")
+    print(f"  {'set':<10} {'Hz':>4} " + " ".join(f"{label[:20]:>21}" for label in ffs))
+    for group, freqs in (("test", PLANT_TEST_HZ), ("validation", PLANT_VALIDATION_HZ)):
+        for k, f in enumerate(freqs):
+            w = _sines(f, seed + 10 + k)
+            base = rms(w, w)
+            print(f"  {group:<10} {f:4.1f} " + " ".join(f"{base / rms(w, ff.apply(w)):20.0f}x" for ff in ffs.values()))
+
+
+# --------------------------------------------------------------------------- the paper's tables
+
+PAPER_TABLE2 = {  # mm, the paper's Table 2 "with feedforward control"
+    (ex.TRAINING_PATH, 500): 0.187,
+    (ex.TRAINING_PATH, 250): 0.130,
+    (ex.TABLE1_PATH, 375): 0.216,
+    (ex.TABLE1_PATH, 188): 0.134,
+    ("vert. circle, gripper downside", 375): 0.182,
+    ("vert. circle, gripper downside", 188): 0.121,
+    ("hor. circles, gripper upside, x = 100 ... 650 mm", 375): 0.160,
+    ("hor. circles, gripper upside, x = 100 ... 650 mm", 188): 0.123,
+    ("hor. rectangles, gripper upside, x = 125 ... 650 mm", 375): 0.185,
+    ("hor. rectangles, gripper upside, x = 125 ... 650 mm", 188): 0.155,
+}
+
+
+def run_paper(trained: Trained, ffs: dict, seed: int) -> None:
+    print("\nthe paper's paths (Table 1: hor. circle, gripper downside, 375 mm/s; Table 2), mean pose error mm")
+    print(f"  {'path':<52} {'mm/s':>5} {'without':>8} {'eq. (4)':>8} {'ours':>8} {'paper':>7}")
+    for k, ((name, speed), paper) in enumerate(PAPER_TABLE2.items()):
+        robot = pl.sim.ManutecR3(seed=1000 * (seed + 1) + 500 + k)
+        q = ex.joint_path(robot, name, speed)[1]
+        without = pose_mm(pl.sim.ManutecR3(seed=1000 * (seed + 1) + 500 + k), q, q)
+        cells = [ff_pose_mm(pl.sim.ManutecR3(seed=1000 * (seed + 1) + 500 + k), q, ffs[label]) for label in MAIN]
+        mark = "" if cells[1] <= paper else "  (above the paper)"
+        print(f"  {name[:52]:<52} {speed:5d} {without:8.3f} {cells[0]:8.4f} {cells[1]:8.4f} {paper:7.3f}{mark}")
+
+
+def run_stream(ff) -> None:
+    stream = ff.stream()
+    w = np.random.default_rng(0).normal(0.0, 0.1, (20000, ff.r_.shape[0]))
+    for k in range(200):
+        stream.step(w[k])
+    times = []
+    for k in range(200, w.shape[0]):
+        t0 = time.perf_counter()
+        stream.step(w[k])
+        times.append(time.perf_counter() - t0)
+    times_us = np.array(times) * 1e6
+    print(
+        f"\nours online: stream step median {np.median(times_us):.1f} us, 99th percentile {np.percentile(times_us, 99):.1f} us "
+        f"({ff.r_.shape[0]} joints, lookahead {stream.lookahead} samples, {ff.r_r_.shape[1]} reversal taps per joint)"
+    )
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="5 learning iterations, the first half of each set")
@@ -255,6 +412,23 @@ def main(argv=None) -> int:
     robot = pl.sim.ManutecR3(seed=args.seed)
     if "paths" in parts:
         print_paths(robot)
+    iterations = 5 if args.quick else 20
+    if parts & {"r3", "paper"}:
+        trained = train(args.seed, iterations)
+        ffs = fit_all(trained)
+        print(
+            f"\ntrained: model n_t = {trained.model.n_t}, n_g = {trained.model.n_g}; training path learned to "
+            f"{1e3 * trained.learned.history[trained.learned.best_iteration].cartesian.pose_mean:.4f} mm ({iterations} iterations)"
+        )
+        if "r3" in parts:
+            results = run_suite(trained, ffs, args.seed, iterations, args.quick)
+            print_suite(results)
+            print_ablation(results)
+        if "paper" in parts:
+            run_paper(trained, ffs, args.seed)
+        run_stream(ffs[MAIN[1]])
+    if "plant" in parts:
+        run_plant(args.seed, iterations)
     print(f"\n({time.perf_counter() - t0:.0f} s)")
     return 0
 
