@@ -355,7 +355,7 @@ def preview_inverse(model: JointModels, n_w: int = 7, *, bandwidth: float = _BAN
     change). The coefficients minimise ``sum_w S(w) |1 - G(w) R(w)|²`` on 2048 frequencies in
     (0, pi] (with a ridge of 1e-8 of the normal equations' mean diagonal) for the spectrum of a path whose acceleration is white up to ``bandwidth`` Hz and
     falls with the fourth power beyond, ``S(w) = w^-4 / (1 + (f / bandwidth)^4)``. For a pure
-    dead time (``g = [1]``) this is the exact inverse ``r = (1, 0, ..., 0)``.
+    dead time (``g = [1]``) this is the exact inverse ``r = (1, 0, ..., 0)`` (up to the ridge: a few 1e-4).
 
     Parameters
     ----------

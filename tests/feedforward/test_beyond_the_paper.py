@@ -1,0 +1,240 @@
+"""prior="model" (the model's preview inverse) and the reversal taps of Feedforward."""
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import pathlearn as pl
+from pathlearn.feedforward import Feedforward, preview_inverse
+from pathlearn.feedforward.filter import _N_FREQ, _RIDGE
+from pathlearn.identification import JointModels
+
+DT = 0.008
+
+
+def _model(g, n_t, stride=2):
+    n = len(n_t)
+    return JointModels(dt=stride * DT, command_dt=DT, n_t=tuple(n_t), g=tuple(np.asarray(x, float) for x in g), g0=np.zeros(n), noise_std=np.zeros(n))
+
+
+def _path(n=300, n_joints=2, seed=0, rest=30):
+    rng = np.random.default_rng(seed)
+    t = np.arange(n - 2 * rest) * DT
+    w = np.zeros((n, n_joints))
+    for j in range(n_joints):
+        w[rest : n - rest, j] = 0.3 * np.sin(2 * np.pi * rng.uniform(0.3, 1.5) * t + rng.uniform(0, 6)) * np.sin(np.pi * t / t[-1]) ** 2
+    return w
+
+
+@settings(max_examples=25, deadline=None)
+@given(n_t=st.integers(0, 4), n_w=st.integers(1, 9))
+def test_preview_inverse_of_a_pure_dead_time_inverts_it_in_band(n_t, n_w):
+    # y(m + n_t + 1) = u(m): u(m) = w(m + n_t + 1), eq. (4) with r = (1, 0, ...), inverts it
+    # exactly; the ridge may pick another nearly equivalent r, but G R = 1 within the band
+    model = _model([[1.0]], [n_t])
+    r = preview_inverse(model, n_w)[0]
+    if n_w == 1:
+        assert abs(r[0] - 1.0) < 1e-3
+    f = np.linspace(0.01, 1.0, 50)  # Hz, up to the design bandwidth
+    z = np.exp(2j * np.pi * f * model.dt)
+    R = 1 + sum(ri * (z ** (n_t + i) - 1) for i, ri in enumerate(r, start=1))
+    assert np.abs(1 - z ** -(n_t + 1) * R).max() < 0.02
+
+
+def test_preview_inverse_equals_a_dense_least_squares_inverse():
+    # Independent route: the model's (circular) convolution matrix on a periodic signal whose
+    # spectrum is the design spectrum at the grid frequencies; least squares over its samples
+    g, n_t, n_w = np.array([0.1, 0.3, 0.35, 0.2, 0.05]), 1, 5
+    model = _model([g], [n_t])
+    m = 2 * _N_FREQ  # the grid w_k = pi k / N, k = 1..N are the DFT frequencies of 2N samples
+    omega = np.pi * np.arange(1, _N_FREQ + 1) / _N_FREQ
+    freq = omega / (2 * np.pi * model.dt)
+    amp = np.sqrt(omega**-4.0 / (1.0 + freq**4))
+    amp[-1] /= np.sqrt(2.0)  # Nyquist: a real cosine carries twice the power of the others
+    k = np.arange(m)
+    w = (amp[:, None] * np.cos(omega[:, None] * k[None, :] + 0.7 * np.arange(1, _N_FREQ + 1)[:, None])).sum(axis=0)
+
+    def conv(x):  # y(k) = sum_l g_l x(k - n_t - l), circular
+        return sum(gl * np.roll(x, n_t + l) for l, gl in enumerate(g, start=1))
+
+    b = w - conv(w)
+    A = np.stack([conv(np.roll(w, -(n_t + i)) - w) for i in range(1, n_w + 1)], axis=1)
+    normal = A.T @ A
+    dense = np.linalg.solve(normal + _RIDGE * np.trace(normal) / n_w * np.eye(n_w), A.T @ b)
+    np.testing.assert_allclose(preview_inverse(model, n_w)[0], dense, rtol=1e-5, atol=1e-7)  # the normal equations are ill-conditioned
+
+
+def test_preview_inverse_scales_the_model_to_unit_gain():
+    g = np.array([0.2, 0.5, 0.3])
+    np.testing.assert_allclose(preview_inverse(_model([1.02 * g], [2]), 4), preview_inverse(_model([g], [2]), 4), atol=1e-9)
+
+
+def test_model_prior_fills_a_joint_the_path_never_moves():
+    model = _model([[0.2, 0.5, 0.3], [0.3, 0.4, 0.3]], [1, 2])
+    w = _path()
+    w[:, 1] = 0.4
+    zero = Feedforward(n_w=5).fit(w, w, model=model)
+    prior = Feedforward(n_w=5, prior="model").fit(w, w, model=model)
+    np.testing.assert_array_equal(zero.r_[1], 0.0)
+    np.testing.assert_array_equal(prior.r_[1], preview_inverse(model, 5)[1])
+    np.testing.assert_array_equal(prior.r_prior_, preview_inverse(model, 5))
+    np.testing.assert_array_equal(zero.r_prior_, 0.0)
+
+
+def test_model_prior_on_the_learned_pipeline_of_a_linear_plant():
+    plant = pl.sim.LinearPlant.second_order([30.0, 45.0], [0.6, 0.8], n_t=[1, 2], resolution=1e-5, noise_std=2e-5, seed=0)
+    run = plant.execute(pl.training_motion(plant, period=0.016, seed=0))
+    model = pl.identify(run.command, run.measured, dt=run.dt, period=0.016)
+    train, test = _path(n=600, seed=1), _path(n=600, seed=5) * 0.5
+    learned = pl.learn_path(plant, train, model, iterations=8, progress=False)
+    ff = Feedforward(n_w=7, prior="model").fit(train, learned.commands, model=model)
+    before = np.sqrt(np.mean((test - plant.execute(test).true) ** 2))
+    after = np.sqrt(np.mean((test - plant.execute(ff.apply(test)).true) ** 2))
+    assert after < before / 20
+
+
+def _reversal_by_hand(ff, w):
+    """The reversal part of the commands written out with numpy: sum_i r_r[j, i] tanh(v(k + o_i) / v_r)."""
+    n = w.shape[0]
+    out = np.zeros_like(w)
+    for j in range(w.shape[1]):
+        for c, o in zip(ff.r_r_[j], ff.reversal_offsets_[j]):
+            t = np.arange(n) + o
+            hi = np.clip(t + 1, 0, n - 1)
+            lo = np.clip(t - 1, 0, n - 1)
+            out[:, j] += c * np.tanh((w[hi, j] - w[lo, j]) / (2 * DT * ff.reversal_speed))
+    return out
+
+
+@pytest.fixture(scope="module")
+def fitted_r():
+    model = _model([[0.2, 0.5, 0.3], [0.3, 0.4, 0.3], [1.0]], [1, 0, 2])
+    w = _path(n_joints=3)
+    u = w + 1e-3 * np.tanh(np.gradient(np.roll(w, -6, axis=0), axis=0) / DT / 0.01)
+    return Feedforward(n_w=4, prior="model", n_r=5, reversal_speed=0.01).fit(w, u, model=model)
+
+
+def test_reversal_taps_layout(fitted_r):
+    # stride 2, n_r 5: taps at 2 (n_t + 3 - i), i = 1..5, each averaged over 5 command samples
+    assert fitted_r.r_r_.shape == (3, 2 * 6 + 1)
+    np.testing.assert_array_equal(fitted_r.reversal_offsets_[0], np.arange(2 * (1 - 2) - 2, 2 * (1 + 2) + 3))
+    np.testing.assert_array_equal(fitted_r.reversal_offsets_[2], np.arange(2 * (2 - 2) - 2, 2 * (2 + 2) + 3))
+    assert fitted_r.lookahead_ == max(2 * (2 + 4), 2 * (2 + 2) + 2 + 1)
+
+
+def test_apply_with_reversal_taps_is_the_formula_written_out(fitted_r):
+    w = _path(n_joints=3, seed=4)
+    eq4 = Feedforward.from_coefficients(fitted_r.r_, n_t=fitted_r.n_t_, stride=2, command_dt=DT).apply(w)
+    np.testing.assert_allclose(fitted_r.apply(w), np.asarray(eq4) + _reversal_by_hand(fitted_r, w), atol=1e-15)
+
+
+def test_reversal_taps_recover_a_sign_dependent_offset():
+    # learned commands = path + 0.5 mrad * sign(speed): the taps add up to it on a new path
+    model = _model([[1.0]], [1])
+    w = _path(n=600, n_joints=1, seed=2)
+    speed = np.gradient(w[:, 0]) / DT
+    u = w + 5e-4 * np.tanh(speed / 0.002)[:, None]
+    ff = Feedforward(n_w=3, n_r=7, reversal_speed=0.002).fit(w, u, model=model)
+    assert abs(ff.r_r_.sum() - 5e-4) < 5e-5
+    other = _path(n=600, n_joints=1, seed=8)
+    target = other + 5e-4 * np.tanh(np.gradient(other[:, 0]) / DT / 0.002)[:, None]
+    moving = np.abs(np.gradient(other[:, 0])) / DT > 0.05
+    err = np.abs(np.asarray(ff.apply(other)) - target)[moving]
+    assert np.median(err) < 1e-4
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(1, 90), cuts=st.lists(st.integers(0, 90), max_size=6), singles=st.integers(0, 12), seed=st.integers(0, 2**16))
+def test_streaming_with_reversal_taps_equals_offline_for_any_split(fitted_r, n, cuts, singles, seed):
+    w = np.random.default_rng(seed).standard_normal((n, 3)).cumsum(axis=0) * 1e-3
+    stream = fitted_r.stream()
+    out = []
+    bounds = sorted({min(c, n) for c in cuts} | {0, n})
+    for lo, hi in zip(bounds[:-1], bounds[1:]):
+        head = min(singles, hi - lo)
+        for k in range(lo, lo + head):
+            row = stream.step(w[k])
+            if row is not None:
+                out.append(row[None])
+        out.append(stream.process(w[lo + head : hi]))
+    out.append(stream.flush())
+    np.testing.assert_array_equal(np.concatenate(out), fitted_r.apply(w))
+
+
+def test_stream_state_with_past_samples(fitted_r):
+    stream = fitted_r.stream()
+    w = _path(n_joints=3)
+    assert all(stream.step(w[k]) is None for k in range(stream.lookahead))
+    np.testing.assert_array_equal(stream.step(w[stream.lookahead]), fitted_r.apply(w)[0])
+    state = stream.state
+    past = 1 - int(fitted_r.reversal_offsets_.min())
+    assert state.buffer.shape == (stream.lookahead + 1 + past, 3) and state.emitted == 1
+
+
+def test_save_load_keeps_the_prior_and_the_reversal_taps(tmp_path, fitted_r):
+    loaded = Feedforward.load(fitted_r.save(tmp_path / "ff"))
+    for name in ("r_", "r_r_", "r_prior_", "reversal_offsets_"):
+        np.testing.assert_array_equal(getattr(loaded, name), getattr(fitted_r, name))
+    assert (loaded.prior, loaded.n_r, loaded.reversal_speed, loaded.reversal_prior_std) == ("model", 5, 0.01, 1e-3)
+    w = _path(n_joints=3, seed=3)
+    np.testing.assert_array_equal(loaded.apply(w), fitted_r.apply(w))
+    with np.load(tmp_path / "ff.npz", allow_pickle=False) as data:
+        meta = json.loads(str(data["metadata"]))
+    assert meta["format_version"] == 3 and meta["units"]["r_r"] == "rad" and meta["units"]["reversal_speed"] == "rad/s"
+
+
+def test_loads_format_version_2_without_reversal_taps(tmp_path):
+    r = np.array([[0.4, 0.3], [1.0, 0.0]])
+    meta = {
+        "format": "pathlearn.Feedforward",
+        "format_version": 2,
+        "units": {},
+        "n_w": 2,
+        "n_f": 0,
+        "prior_std": 1.0,
+        "force_prior_std": 1e-4,
+        "n_t": [1, 0],
+        "stride": 2,
+        "command_dt": DT,
+    }
+    path = tmp_path / "v2.npz"
+    with path.open("wb") as fh:
+        np.savez(fh, metadata=np.array(json.dumps(meta)), r=r, r_f=np.zeros((2, 0)), noise_std=np.zeros(2))
+    loaded = Feedforward.load(path)
+    assert loaded.r_r_.shape == (2, 0) and loaded.prior == "zero"
+    w = _path()
+    np.testing.assert_array_equal(loaded.apply(w), Feedforward.from_coefficients(r, n_t=(1, 0), stride=2, command_dt=DT).apply(w))
+
+
+def test_without_the_new_options_fit_is_eq4():
+    model = _model([[0.2, 0.5, 0.3], [0.3, 0.4, 0.3]], [1, 2])
+    w = _path()
+    u = w + 0.1 * (np.roll(w, -6, axis=0) - w)
+    a = Feedforward(n_w=5).fit(w, u, model=model)
+    b = Feedforward(n_w=5, prior="zero", n_r=0, reversal_speed=1.0).fit(w, u, model=model)
+    np.testing.assert_array_equal(a.r_, b.r_)
+    assert a.r_r_.shape == (2, 0) and a.lookahead_ == 2 * (2 + 5)
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, match",
+    [
+        (dict(prior="data"), ValueError, "prior: expected one of \\('zero', 'model'\\), got 'data'"),
+        (dict(n_r=-1), ValueError, "n_r"),
+        (dict(n_r=3, reversal_speed=0.0), ValueError, "reversal_speed"),
+        (dict(n_r=3, reversal_prior_std=-1.0), ValueError, "reversal_prior_std"),
+    ],
+)
+def test_bad_new_hyper_parameters(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        Feedforward(n_w=3, **kwargs).fit(_path(), _path(), model=_model([[1.0], [1.0]], [1, 1]))
+
+
+def test_bad_reversal_coefficients_and_model():
+    with pytest.raises(pl.ShapeError, match="r_r: expected stride \\(n_r \\+ 1\\) \\+ 1 columns"):
+        Feedforward.from_coefficients(np.ones((1, 2)), n_t=(1,), stride=2, command_dt=DT, r_r=np.ones((1, 4)))
+    with pytest.raises(TypeError, match="model: expected JointModels"):
+        preview_inverse("model", 3)
