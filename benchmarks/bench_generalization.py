@@ -15,9 +15,11 @@ and acceleration limit (the table ``paths`` says how much of each it uses):
 
 For each path it prints the mean Cartesian pose error (encoders, mm; the paper's criterion) and
 the factor over "without" of: the plain path ("without"), eq. (4) as the paper
-(``pl.Feedforward(n_w=7)``), ours (``pl.Feedforward(n_w=7, prior="model")``), and learning that
-path itself (``learn_path``, 20 iterations). The ablation table shows what each part of "ours"
-adds, on both sets. ``plant``: a six-joint linear plant with dead times, trained on a path at one
+(``pl.Feedforward(n_w=7)``), ours (``pl.Feedforward(n_w=7, prior="model", n_r=11)``: the model's
+preview inverse as the prior mean and the reversal taps, their settings chosen on the validation
+set), and learning that path itself (``learn_path``, 20 iterations). The ablation table shows what
+each part of "ours" adds, on both sets, and one thing tried that did not earn its place (the
+learning runs and the excitation run as further training pairs). ``plant``: a six-joint linear plant with dead times, trained on a path at one
 frequency and tested at others. ``paper``: Table 1's circle and the rows of Table 2, eq. (4) and
 ours against the paper's figures. ``--quick``: 5 learning iterations and the first half of each set.
 """
