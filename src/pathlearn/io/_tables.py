@@ -29,8 +29,10 @@ __all__ = [
     "check_output",
     "distinct",
     "flag",
+    "has_column_group",
     "joint_columns",
     "output_path",
+    "read_timed_columns",
     "sample_period",
     "table_format",
     "write_table",
@@ -280,6 +282,19 @@ def joint_columns(table: Table, group: Group, n_joints: int | None, kind: str, h
     return columns
 
 
+def has_column_group(table: Table, columns: list[Column], hint: str, *, asked=()) -> bool:
+    """Whether ``table`` has the group ``columns``, which a file has all of or none of: False when
+    none of them is in its header (nor, by our name, in ``asked``: a ``columns=`` mapping that
+    asks for the group), True when all are; a group in part is refused, naming the first column
+    missing, followed by ``hint``."""
+    if not any(c.name in table.header or c.ours in asked for c in columns):
+        return False
+    for column in columns:
+        if column.name not in table.header:
+            raise table.missing(column, hint)
+    return True
+
+
 def distinct(path, columns: list[Column]) -> None:
     """Refuse a ``columns`` mapping that sends two of our columns to one of the file's."""
     seen: dict[str, str] = {}
@@ -305,15 +320,28 @@ def _parquet():
     return pq
 
 
+def read_timed_columns(table: Table, columns: list[Column], time: Column, jitter: float) -> tuple[dict[str, np.ndarray], float]:
+    """The ``columns`` of ``table`` (ours to values; :func:`distinct`, ``time`` among them) and
+    the period (s) of its time column ``time`` (:func:`sample_period`). A table of fewer than 2
+    data rows, which has no period, is refused."""
+    distinct(table.path, columns)
+    values = table.read(columns)
+    if table.n_rows < 2:
+        raise FormatError(
+            f"{table.path}: {table.n_rows} data row{'' if table.n_rows == 1 else 's'}, expected at least 2 (the period is taken from the time column)"
+        )
+    return values, sample_period(table, values[time.ours], time, jitter)
+
+
 def sample_period(table: Table, t: np.ndarray, column: Column, jitter: float) -> float:
     """The period (s) of the time stamps ``t`` (n >= 2) of ``table``'s ``column``.
 
     The stamps must increase, without gaps (no interval above :data:`GAP` times the median
     one), and lie within ``jitter`` periods (plus 1e-9 of one, for rounding) of the uniform grid
-    ``t0 + k T`` fitted to them by least squares; ``T`` is given as the shortest decimal within
-    1e-9 of the fitted one. When the stamps are exactly ``t[0] + k * (t[1] - t[0])`` (as
-    :func:`write_table`'s callers write them), ``T`` is ``t[1] - t[0]`` exactly, so that a written
-    period reads back bit for bit.
+    ``t0 + k T`` fitted to them by least squares (else the row furthest off is named); ``T`` is
+    given as the shortest decimal within 1e-9 of the fitted one. When the stamps are exactly
+    ``t[0] + k * (t[1] - t[0])`` (as :func:`write_table`'s callers write them), ``T`` is
+    ``t[1] - t[0]`` exactly, so that a written period reads back bit for bit.
     """
     n = t.size
     step = np.diff(t)
@@ -336,7 +364,7 @@ def sample_period(table: Table, t: np.ndarray, column: Column, jitter: float) ->
     deviation = t - (start + np.arange(n) * period)
     over = np.abs(deviation) > (jitter + 1e-9) * period
     if over.any():
-        k = int(np.argmax(over))
+        k = int(np.argmax(np.abs(deviation)))  # the row furthest off (one stamp off also tilts the fitted grid at the ends)
         raise FormatError(
             f"{table.cell(k, column)}: {float(t[k])!r} s is {deviation[k]:+.3g} s off the uniform grid {start:.9g} s + k * {period:.6g} s, "
             f"more than jitter = {jitter:g} of the period ({jitter * period:.3g} s)"
@@ -376,6 +404,8 @@ def output_path(path, *, overwrite: bool, name: str = "path") -> Path:
     if out.is_dir():
         raise IsADirectoryError(f"{name}: {str(out)!r} is a folder, expected a file name")
     if not out.parent.is_dir():
+        if out.parent.exists():
+            raise NotADirectoryError(f"{name}: {str(out.parent)!r} is a file, not a folder, so {str(out)!r} cannot be written")
         raise FileNotFoundError(f"{name}: the folder {str(out.parent)!r} of {str(out)!r} does not exist")
     if out.exists() and not overwrite:
         raise FileExistsError(f"{name}: {str(out)!r} exists; pass overwrite=True to replace it")
@@ -395,8 +425,9 @@ def check_output(path, *, overwrite=False) -> Path:
 
     Raises
     ------
-    ValueError (unknown suffix), FileNotFoundError (no such folder), IsADirectoryError,
-    FileExistsError (an existing file without ``overwrite``), TypeError
+    ValueError (unknown suffix), FileNotFoundError (no such folder), NotADirectoryError (the
+    folder is a file), IsADirectoryError, FileExistsError (an existing file without
+    ``overwrite``), TypeError
     """
     return output_path(path, overwrite=overwrite)
 

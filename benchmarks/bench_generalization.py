@@ -1,0 +1,439 @@
+"""How well the feedforward trained on ONE path corrects paths it never saw: prints, asserts nothing.
+
+    PYTHONPATH=src python benchmarks/bench_generalization.py [--quick] [--seed 0] [--only paths,plant,r3,paper]
+
+As the paper (sect. 3) and ``pathlearn demo``: on the simulated Manutec r3 (15 kg, ``--seed``)
+the model of eq. (1) is identified at 16 ms from ``pl.training_motion`` executed, the commands of
+the first path of Table 2 (horizontal + vertical circles, gripper upside, 500 mm/s) are learned
+with ``pl.learn_path`` (20 iterations), and the feedforward is fitted to that one path. It is then
+applied to the paths of a suite defined below, each planned within 40 % of every joint's speed
+and acceleration limit (the table ``paths`` says how much of each it uses):
+
+- the TEST set: the figures the goal is judged on (shapes, speeds 100-600 mm/s, workspace
+  regions, a moving wrist, payloads of 5 and 25 kg on a robot trained with 15 kg);
+- the VALIDATION set: other paths, the only ones any choice of ours (taps, priors, terms) looked at.
+
+For each path it prints the mean Cartesian pose error (encoders, mm; the paper's criterion) and
+the factor over "without" of: the plain path ("without"), eq. (4) as the paper
+(``pl.Feedforward(n_w=7)``), ours (``pl.Feedforward(n_w=7, prior="model", n_r=11)``: the model's
+preview inverse as the prior mean and the reversal taps, their settings chosen on the validation
+set), and learning that path itself (``learn_path``, 20 iterations). The ablation table shows what
+each part of "ours" adds, on both sets, and one thing tried that did not earn its place (the
+learning runs and the excitation run as further training pairs). ``plant``: a six-joint linear plant with dead times, trained on a path at one
+frequency and tested at others. ``paper``: Table 1's circle and the rows of Table 2, eq. (4) and
+ours against the paper's figures. ``--quick``: 5 learning iterations and the first half of each set.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+import pathlearn as pl
+from pathlearn.learning import within_limits
+from pathlearn.reports import experiments as ex
+
+#: s, the learning period of the demo (twice the 8 ms command period).
+PERIOD = 0.016
+#: Share of every joint's speed and acceleration limit the suite's paths may use.
+MAX_USE = 0.40
+#: kg, the payload the feedforward is trained with (the simulator's default).
+TRAIN_PAYLOAD = 15.0
+ACCEL = 1.5  # m/s², tangential acceleration of the speed profiles
+
+
+# --------------------------------------------------------------------------- the path suite
+
+
+def _param(curve: Callable[[np.ndarray], np.ndarray], speed: float, *, orientation, settle=0.5, accel=ACCEL, dt=0.008, name="", tilt=None):
+    """A path along ``curve(u)`` (u in [0, 1] -> (n, 3) m) at ``speed`` m/s with the rest-to-rest
+    cycloidal profile over its arc length; ``tilt(u)`` -> (n, 3, 3) optionally turns the tool."""
+    u = np.linspace(0.0, 1.0, 20001)
+    p = curve(u)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    prof = pl.paths.cycloidal_profile(s[-1], speed, accel, dt)
+    prof = np.concatenate([prof, np.full(int(round(settle / dt)), prof[-1])])
+    uk = np.interp(prof, s, u)
+    R0 = pl.paths.orientation_matrix(orientation)
+    rot = R0 if tilt is None else tilt(uk) @ R0
+    return pl.paths.sampled(curve(uk), dt=dt, orientation=rot if tilt is not None else orientation, name=name)
+
+
+def _rot_x(a):
+    c, s = np.cos(a), np.sin(a)
+    out = np.zeros((a.size, 3, 3))
+    out[:, 0, 0] = 1.0
+    out[:, 1, 1], out[:, 1, 2], out[:, 2, 1], out[:, 2, 2] = c, -s, s, c
+    return out
+
+
+def _lissajous(centre, a, b, fa, fb, plane, speed, orientation, name):
+    c = np.asarray(centre, float)
+    e1, e2 = (np.array(v) for v in pl.paths.PLANES[plane])
+
+    def curve(u):
+        th = 2 * np.pi * u
+        return c + a * np.sin(fa * th)[:, None] * e1 + b * np.sin(fb * th)[:, None] * e2
+
+    return _param(curve, speed, orientation=orientation, name=name)
+
+
+def _spiral(centre, r0, r1, turns, rise, speed, orientation, name):
+    c = np.asarray(centre, float)
+
+    def curve(u):
+        th = 2 * np.pi * turns * u
+        r = r0 + (r1 - r0) * u
+        return c + np.stack([r * np.cos(th), r * np.sin(th), rise * u], axis=1)
+
+    return _param(curve, speed, orientation=orientation, name=name)
+
+
+def _zigzag(start, step, across, n, speed, orientation, name, accel=ACCEL):
+    """``n`` straight moves, each rest-to-rest (the joints reverse at every vertex)."""
+    p = np.asarray(start, float)
+    step, across = np.asarray(step, float), np.asarray(across, float)
+    pieces = []
+    for i in range(n):
+        q = p + step + (across if i % 2 == 0 else -across)
+        pieces.append(pl.paths.line(p, q, speed, orientation=orientation, accel=accel, settle=0.0 if i < n - 1 else 0.5))
+        p = q
+    return pl.paths.concatenate(*pieces, name=name)
+
+
+def _tilting_line(start, end, angle, speed, name):
+    a, b = np.asarray(start, float), np.asarray(end, float)
+    return _param(lambda u: a + u[:, None] * (b - a), speed, orientation="downside", name=name, tilt=lambda u: _rot_x(angle * np.sin(2 * np.pi * u)))
+
+
+@dataclass(frozen=True)
+class Case:
+    """One path of the suite: what it is, which set, the payload of the robot that runs it."""
+
+    name: str
+    group: str  # "test" or "validation"
+    build: Callable[[], pl.paths.Path]
+    orientation: str  # the branch of the inverse kinematics (experiments.Q0)
+    payload: float = TRAIN_PAYLOAD
+
+
+DOWN, UP = "downside", "upside"
+SUITE = (
+    # ---- test set
+    Case(
+        "vertical circle (xz) r 150 mm, front, 300 mm/s",
+        "test",
+        lambda: pl.paths.circle((1.0, 0.0, 0.9), 0.15, 0.3, plane="xz", orientation=DOWN, accel=ACCEL),
+        DOWN,
+    ),
+    Case(
+        "rectangle 300x200 mm blended, left, 300 mm/s",
+        "test",
+        lambda: pl.paths.rectangle((0.6, 0.5, 0.9), 0.3, 0.2, 0.3, corner_radius=0.05, orientation=DOWN, accel=ACCEL),
+        DOWN,
+    ),
+    Case("zigzag, 5 stops, low, 250 mm/s", "test", lambda: _zigzag((0.8, -0.3, 0.55), (0.0, 0.15, 0.0), (0.12, 0.0, 0.0), 4, 0.25, DOWN, "zigzag"), DOWN),
+    Case("figure-eight (yz), upside, high, 350 mm/s", "test", lambda: _lissajous((1.0, 0.0, 1.7), 0.2, 0.1, 1, 2, "yz", 0.35, UP, "figure-eight"), UP),
+    Case("spiral r 50-200 mm, 2 turns, right, 200 mm/s", "test", lambda: _spiral((0.75, -0.45, 0.75), 0.05, 0.2, 2, 0.1, 0.2, DOWN, "spiral"), DOWN),
+    Case(
+        "vertical circle (yz) r 150 mm, 600 mm/s", "test", lambda: pl.paths.circle((0.9, 0.0, 1.0), 0.15, 0.6, plane="yz", orientation=DOWN, accel=ACCEL), DOWN
+    ),
+    Case("long line across, 100 mm/s", "test", lambda: pl.paths.line((0.7, -0.6, 0.9), (0.8, 0.5, 1.2), 0.1, orientation=DOWN, accel=ACCEL), DOWN),
+    Case(
+        "line, tool tilting +-20 deg (wrist moves), 200 mm/s",
+        "test",
+        lambda: _tilting_line((0.9, -0.3, 0.9), (0.9, 0.3, 1.0), np.radians(20), 0.2, "tilt"),
+        DOWN,
+    ),
+    Case(
+        "rectangle (xz) 250x200 mm, upside, 300 mm/s, 5 kg",
+        "test",
+        lambda: pl.paths.rectangle((1.0, 0.2, 1.7), 0.25, 0.2, 0.3, plane="xz", corner_radius=0.05, orientation=UP, accel=ACCEL),
+        UP,
+        5.0,
+    ),
+    Case(
+        "vertical circle (yz) r 120 mm, 450 mm/s, 25 kg",
+        "test",
+        lambda: pl.paths.circle((0.9, 0.4, 1.1), 0.12, 0.45, plane="yz", orientation=DOWN, accel=ACCEL),
+        DOWN,
+        25.0,
+    ),
+    # ---- validation set
+    Case("V circle r 200 mm, 300 mm/s", "validation", lambda: pl.paths.circle((0.9, -0.2, 1.1), 0.2, 0.3, orientation=DOWN, accel=ACCEL), DOWN),
+    Case("V figure-eight (xz), 250 mm/s", "validation", lambda: _lissajous((0.8, 0.2, 1.0), 0.2, 0.12, 1, 2, "xz", 0.25, DOWN, "figure-eight xz"), DOWN),
+    Case(
+        "V zigzag (xz), 250 mm/s",
+        "validation",
+        lambda: _zigzag((1.1, 0.1, 0.7), (0.0, 0.0, 0.12), (-0.15, 0.0, 0.0), 4, 0.25, DOWN, "zigzag xz", accel=1.2),
+        DOWN,
+    ),
+    Case(
+        "V rectangle (yz) 300x200 mm, 380 mm/s",
+        "validation",
+        lambda: pl.paths.rectangle((1.1, -0.1, 1.0), 0.3, 0.2, 0.38, plane="yz", corner_radius=0.05, orientation=DOWN, accel=ACCEL),
+        DOWN,
+    ),
+    Case("V circle r 150 mm, 350 mm/s, 5 kg", "validation", lambda: pl.paths.circle((1.0, -0.3, 0.9), 0.15, 0.35, orientation=DOWN, accel=ACCEL), DOWN, 5.0),
+)
+
+
+def limit_use(q: np.ndarray, limits: pl.JointLimits, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """(speed, acceleration) share of each joint's limit the path ``q`` uses at most, (6,) each."""
+    v = np.abs(np.diff(q, axis=0)).max(axis=0) / dt / limits.speed
+    a = np.abs(np.diff(q, n=2, axis=0)).max(axis=0) / dt**2 / limits.acceleration
+    return v, a
+
+
+def joints_of(case: Case, robot) -> np.ndarray:
+    return pl.paths.to_joints(case.build(), robot.kinematics, q0=ex.Q0[case.orientation], limits=robot.limits)
+
+
+def print_paths(robot) -> None:
+    print(f"the suite: {len(SUITE)} paths, each within {MAX_USE:.0%} of every joint's speed and acceleration limit")
+    print(f"  {'set':<10} {'path':<54} {'s':>5} {'kg':>4}  {'speed %':>7} {'(joint)':>7} {'accel %':>7} {'(joint)':>7}")
+    for case in SUITE:
+        try:
+            q = joints_of(case, robot)
+        except pl.LimitError as exc:
+            print(f"  {case.group:<10} {case.name:<54} {exc}")
+            continue
+        v, a = limit_use(q, robot.limits, robot.dt)
+        flag = "" if max(v.max(), a.max()) <= MAX_USE else "  OVER"
+        print(
+            f"  {case.group:<10} {case.name:<54} {q.shape[0] * robot.dt:5.1f} {case.payload:4.0f}  {100 * v.max():7.1f} {int(v.argmax()) + 1:>7} {100 * a.max():7.1f} {int(a.argmax()) + 1:>7}{flag}"
+        )
+
+
+# --------------------------------------------------------------------------- training and evaluation
+
+
+@dataclass(frozen=True)
+class Trained:
+    """What the feedforward may be fitted from: the model, the one training path and its learning."""
+
+    model: pl.JointModels
+    excitation: pl.Run
+    q: np.ndarray
+    learned: pl.LearnResult
+
+
+def train(seed: int, iterations: int) -> Trained:
+    """The demo's pipeline on a 15 kg robot: identify at 16 ms, learn the training path."""
+    robot = pl.sim.ManutecR3(seed=seed)
+    run = robot.execute(pl.training_motion(robot, period=PERIOD, seed=seed))
+    model = pl.identify(run.command, run.measured, dt=run.dt, period=PERIOD)
+    q = ex.joint_path(robot, ex.TRAINING_PATH, 500)[1]
+    return Trained(model, run, q, pl.learn_path(robot, q, model, iterations=iterations, progress=False))
+
+
+def robot_for(case_index: int, seed: int, payload: float = TRAIN_PAYLOAD):
+    """A fresh robot per path and method: every figure is the same whatever else runs."""
+    return pl.sim.ManutecR3(seed=1000 * (seed + 1) + case_index, payload=payload)
+
+
+def pose_mm(robot, q, u) -> float:
+    """Mean Cartesian pose error (encoders) of commands ``u`` for path ``q``, mm."""
+    return 1e3 * pl.metrics.path_errors(robot.kinematics, q, robot.execute(u).measured).pose_mean
+
+
+def ff_pose_mm(robot, q, ff) -> float:
+    u, _ = within_limits(q, ff.apply(q), robot.limits, robot.dt)
+    return pose_mm(robot, q, u)
+
+
+#: The feedforwards compared: label -> (Feedforward hyper-parameters, also trained on the learning and excitation runs)
+METHODS = {
+    "eq. (4) as the paper": (dict(n_w=7), False),
+    "+ model prior": (dict(n_w=7, prior="model"), False),
+    "reversal taps, zero prior": (dict(n_w=7, n_r=11), False),
+    "ours: model prior + reversal taps": (dict(n_w=7, prior="model", n_r=11), False),
+    "ours + runs and excitation as data": (dict(n_w=7, prior="model", n_r=11), True),
+}
+MAIN = ("eq. (4) as the paper", "ours: model prior + reversal taps")
+
+
+def fit_all(trained: Trained) -> dict:
+    """Every method's filter, fitted to the one training path (and, where said, to the pairs
+    (measured, command) of its learning runs and of the excitation run: commands that make the
+    robot follow what was measured)."""
+    out = {}
+    for label, (params, extra) in METHODS.items():
+        ws, us = [trained.q], [trained.learned.commands]
+        if extra:
+            runs = (*trained.learned.runs, trained.excitation)
+            ws += [pl.TimeSeries(np.asarray(r.measured), r.dt) for r in runs]
+            us += [pl.TimeSeries(np.asarray(r.command), r.dt) for r in runs]
+        out[label] = pl.Feedforward(**params).fit(ws, us, model=trained.model)
+    return out
+
+
+def run_suite(trained: Trained, ffs: dict, seed: int, iterations: int, quick: bool) -> dict:
+    """{case name: {"without", method labels..., "learning"} mm} over the suite."""
+    results = {}
+    for group in ("test", "validation"):
+        cases = [(i, c) for i, c in enumerate(SUITE) if c.group == group]
+        if quick:
+            cases = cases[: (len(cases) + 1) // 2]
+        for i, case in cases:
+            robot = robot_for(i, seed, case.payload)
+            q = joints_of(case, robot)
+            row = {"without": pose_mm(robot_for(i, seed, case.payload), q, q)}
+            for label, ff in ffs.items():
+                row[label] = ff_pose_mm(robot_for(i, seed, case.payload), q, ff)
+            learned = pl.learn_path(robot_for(i, seed, case.payload), q, trained.model, iterations=iterations, progress=False)
+            row["learning"] = 1e3 * learned.history[learned.best_iteration].cartesian.pose_mean
+            results[case.name] = (group, row)
+    return results
+
+
+def print_suite(results: dict) -> None:
+    cols = ("without", *MAIN, "learning")
+    heads = ("without", "eq. (4)", "ours", "learning")
+    print("\nmean Cartesian pose error, mm (factor over without); trained on ONE path (Table 2's first, 500 mm/s, 15 kg)")
+    print(f"  {'set':<10} {'path':<54} " + " ".join(f"{h:>16}" for h in heads))
+    for name, (group, row) in results.items():
+        cells = [f"{row['without']:8.3f}        "] + [f"{row[c]:8.4f} ({row['without'] / row[c]:5.0f}x)" for c in cols[1:]]
+        print(f"  {group:<10} {name:<54} " + " ".join(cells))
+
+
+def print_ablation(results: dict) -> None:
+    print("\nablation: each addition over eq. (4), mean / worst pose error mm and the smallest factor, per set")
+    print(f"  {'feedforward':<36} {'test mean':>9} {'worst':>7} {'min x':>6}   {'valid. mean':>11} {'worst':>7} {'min x':>6}")
+    for label in (*METHODS, "learning"):
+        cells = []
+        for group in ("test", "validation"):
+            rows = [row for g, row in results.values() if g == group]
+            errs = np.array([row[label] for row in rows])
+            factor = min(row["without"] / row[label] for row in rows)
+            cells.append(f"{errs.mean():9.4f} {errs.max():7.4f} {factor:6.0f}")
+        print(f"  {label:<36} {cells[0]}   {'':>2}{cells[1]}")
+
+
+# --------------------------------------------------------------------------- the linear plant
+
+PLANT_TRAIN_HZ = 0.5
+PLANT_VALIDATION_HZ = (0.8, 2.0)
+PLANT_TEST_HZ = (0.2, 1.5, 2.5)
+
+
+def _plant(seed: int):
+    return pl.sim.LinearPlant.second_order(
+        [30.0, 40.0, 50.0, 35.0, 60.0, 45.0], [0.6, 0.7, 0.8, 0.5, 0.7, 0.9], n_t=[1, 2, 3, 2, 1, 2], resolution=1e-5, noise_std=2e-5, seed=seed
+    )
+
+
+def _sines(freq: float, seed: int, seconds: float = 6.0, rest: float = 0.5, amplitude: float = 0.2, dt: float = 0.008):
+    """Each joint one sine of ``freq`` Hz (random phase) under a sin² envelope, at rest before and after."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(round((seconds + 2 * rest) / dt)) + 1) * dt
+    envelope = np.sin(np.pi * np.clip((t - rest) / seconds, 0.0, 1.0)) ** 2
+    w = amplitude * envelope[:, None] * np.sin(2 * np.pi * freq * (t - rest)[:, None] + rng.uniform(0, 2 * np.pi, 6))
+    return pl.TimeSeries(w, dt)
+
+
+def run_plant(seed: int, iterations: int) -> None:
+    plant = _plant(seed)
+    run = plant.execute(pl.training_motion(plant, period=PERIOD, seed=seed))
+    model = pl.identify(run.command, run.measured, dt=run.dt, period=PERIOD)
+    w_train = _sines(PLANT_TRAIN_HZ, seed)
+    learned = pl.learn_path(plant, w_train, model, iterations=iterations, progress=False)
+    ffs = {label: pl.Feedforward(**params).fit(w_train, learned.commands, model=model) for label, (params, extra) in METHODS.items() if not extra}
+
+    def rms(w, u):  # joint error (true output), rad
+        return float(np.sqrt(np.mean((np.asarray(w) - _plant(seed + 1).execute(u).true) ** 2)))
+
+    print("\nlinear plant: six second-order joints (30-60 rad/s, damping 0.5-0.9, dead times 1-3 samples), noise and quantization;")
+    print(f"  identified n_t = {model.n_t}, n_g = {model.n_g} at {PERIOD * 1e3:g} ms; trained on sines of {PLANT_TRAIN_HZ} Hz")
+    print(f"  factor of the rms joint error over without; learning its own path: {rms(w_train, w_train) / rms(w_train, learned.commands):.0f}x")
+    print(f"  {'set':<10} {'Hz':>4} " + " ".join(f"{label[:20]:>21}" for label in ffs))
+    for group, freqs in (("test", PLANT_TEST_HZ), ("validation", PLANT_VALIDATION_HZ)):
+        for k, f in enumerate(freqs):
+            w = _sines(f, seed + 10 + k)
+            base = rms(w, w)
+            print(f"  {group:<10} {f:4.1f} " + " ".join(f"{base / rms(w, ff.apply(w)):20.0f}x" for ff in ffs.values()))
+
+
+# --------------------------------------------------------------------------- the paper's tables
+
+PAPER_TABLE2 = {  # mm, the paper's Table 2 "with feedforward control"
+    (ex.TRAINING_PATH, 500): 0.187,
+    (ex.TRAINING_PATH, 250): 0.130,
+    (ex.TABLE1_PATH, 375): 0.216,
+    (ex.TABLE1_PATH, 188): 0.134,
+    ("vert. circle, gripper downside", 375): 0.182,
+    ("vert. circle, gripper downside", 188): 0.121,
+    ("hor. circles, gripper upside, x = 100 ... 650 mm", 375): 0.160,
+    ("hor. circles, gripper upside, x = 100 ... 650 mm", 188): 0.123,
+    ("hor. rectangles, gripper upside, x = 125 ... 650 mm", 375): 0.185,
+    ("hor. rectangles, gripper upside, x = 125 ... 650 mm", 188): 0.155,
+}
+
+
+def run_paper(trained: Trained, ffs: dict, seed: int) -> None:
+    print("\nthe paper's paths (Table 1: hor. circle, gripper downside, 375 mm/s; Table 2), mean pose error mm")
+    print(f"  {'path':<52} {'mm/s':>5} {'without':>8} {'eq. (4)':>8} {'ours':>8} {'paper':>7}")
+    for k, ((name, speed), paper) in enumerate(PAPER_TABLE2.items()):
+        robot = pl.sim.ManutecR3(seed=1000 * (seed + 1) + 500 + k)
+        q = ex.joint_path(robot, name, speed)[1]
+        without = pose_mm(pl.sim.ManutecR3(seed=1000 * (seed + 1) + 500 + k), q, q)
+        cells = [ff_pose_mm(pl.sim.ManutecR3(seed=1000 * (seed + 1) + 500 + k), q, ffs[label]) for label in MAIN]
+        mark = "" if cells[1] <= paper else "  (above the paper)"
+        print(f"  {name[:52]:<52} {speed:5d} {without:8.3f} {cells[0]:8.4f} {cells[1]:8.4f} {paper:7.3f}{mark}")
+
+
+def run_stream(ff) -> None:
+    stream = ff.stream()
+    w = np.random.default_rng(0).normal(0.0, 0.1, (20000, ff.r_.shape[0]))
+    for k in range(200):
+        stream.step(w[k])
+    times = []
+    for k in range(200, w.shape[0]):
+        t0 = time.perf_counter()
+        stream.step(w[k])
+        times.append(time.perf_counter() - t0)
+    times_us = np.array(times) * 1e6
+    print(
+        f"\nours online: stream step median {np.median(times_us):.1f} us, 99th percentile {np.percentile(times_us, 99):.1f} us "
+        f"({ff.r_.shape[0]} joints, lookahead {stream.lookahead} samples, {ff.r_r_.shape[1]} reversal taps per joint)"
+    )
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="5 learning iterations, the first half of each set")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the robot's noise and of the identification excitation")
+    parser.add_argument("--only", default="paths,plant,r3,paper", help="comma-separated parts among paths, plant, r3, paper")
+    args = parser.parse_args(argv)
+    parts = set(args.only.split(","))
+    t0 = time.perf_counter()
+    robot = pl.sim.ManutecR3(seed=args.seed)
+    if "paths" in parts:
+        print_paths(robot)
+    iterations = 5 if args.quick else 20
+    if parts & {"r3", "paper"}:
+        trained = train(args.seed, iterations)
+        ffs = fit_all(trained)
+        print(
+            f"\ntrained: model n_t = {trained.model.n_t}, n_g = {trained.model.n_g}; training path learned to "
+            f"{1e3 * trained.learned.history[trained.learned.best_iteration].cartesian.pose_mean:.4f} mm ({iterations} iterations)"
+        )
+        if "r3" in parts:
+            results = run_suite(trained, ffs, args.seed, iterations, args.quick)
+            print_suite(results)
+            print_ablation(results)
+        if "paper" in parts:
+            run_paper(trained, ffs, args.seed)
+        run_stream(ffs[MAIN[1]])
+    if "plant" in parts:
+        run_plant(args.seed, iterations)
+    print(f"\n({time.perf_counter() - t0:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
