@@ -1,7 +1,8 @@
 """The public API of DESIGN.md, end to end on the simulated robot, exactly as users write it."""
 
+import warnings
+
 import numpy as np
-import pytest
 
 import pathlearn as pl
 
@@ -16,8 +17,10 @@ def test_design_md_workflow():
     assert q_des.shape == (path.n_samples, 6)
 
     run = robot.execute(pl.training_motion(robot))
-    with pytest.warns(UserWarning, match="top of the search"):  # at 8 ms the slow joints need more than 20 taps
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # at 8 ms the slow joints need more than 20 taps: identify chose 16 ms
         model = pl.identify(run.command, run.measured, dt=run.dt)
+    assert model.dt == 2 * robot.dt
     learned = pl.learn_path(robot, q_des, model, iterations=3, progress=False)
     assert learned.commands.shape == q_des.shape and len(learned.history) == len(learned.runs)
 

@@ -204,3 +204,42 @@ def test_bad_model(kwargs, error, match):
     args = {"dt": 0.008, "command_dt": 0.008, "n_t": (1,), "g": (np.ones(2),), "g0": [0.0], "noise_std": [0.0], **kwargs}
     with pytest.raises(error, match=match):
         JointModels(**args)
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_the_default_period_on_the_papers_experiment_is_the_tuned_one(seed):
+    # the paper's experiment: 8 ms commands, the excitation drawn at 16 ms; at 8 ms four joints
+    # need more than 20 taps, so identify goes to 16 ms by itself
+    robot = pl.sim.ManutecR3(seed=seed)
+    run = robot.execute(pl.training_motion(robot, period=0.016, seed=seed))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        default = pl.identify(run.command, run.measured, dt=run.dt)
+    tuned = pl.identify(run.command, run.measured, dt=run.dt, period=0.016)
+    assert default.dt == 0.016 and default.n_t == tuned.n_t and default.n_g == tuned.n_g
+    for a, b in zip(default.g, tuned.g):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(default.noise_std, tuned.noise_std)
+    # the dead times found are within one sample of the simulator's (16 and 24 ms: 1 and 1.5 samples)
+    assert np.all(np.abs(np.array(default.n_t) - robot.parameters.dead_time / default.dt) <= 1.0)
+    with pytest.warns(UserWarning, match="top of the search"):  # at 8 ms, on purpose: truncated
+        assert pl.identify(run.command, run.measured, dt=run.dt, period=run.dt).dt == run.dt
+
+
+def test_the_default_period_is_dt_when_every_response_fits_or_n_g_is_given(fir_run):
+    assert pl.identify(fir_run.command, fir_run.measured, dt=fir_run.dt).stride == 1
+    plant = LinearPlant.second_order([40.0], [0.7], n_t=3, noise_std=NOISE, resolution=RESOLUTION, seed=1)
+    run = plant.execute(pl.training_motion(plant, n_samples=400, seed=1))
+    assert pl.identify(run.command, run.measured, dt=run.dt, n_g=12).stride == 1
+
+
+def test_a_slow_plant_is_identified_at_a_longer_period_with_its_dead_time():
+    plant = LinearPlant.second_order([40.0], [0.7], n_t=3, noise_std=NOISE, resolution=RESOLUTION, seed=1)
+    run = plant.execute(pl.training_motion(plant, n_samples=400, seed=1))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        model = pl.identify(run.command, run.measured, dt=run.dt)
+    assert model.stride == 2 and not model.selection[0].at_bound
+    # first reaction 4 commands (2 model samples) after the command: n_t + 1 = 2, within one sample
+    assert abs((model.n_t[0] + 1) * model.stride - (3 + 1)) <= model.stride
+    np.testing.assert_allclose(model.g[0].sum(), 1.0, atol=0.02)

@@ -78,7 +78,7 @@ def test_truncated_identified_model_of_a_lag_plant():
     plant = LinearPlant.second_order([40.0, 20.0], [0.7, 1.0], n_t=[2, 3], resolution=RESOLUTION, noise_std=NOISE, seed=3)
     run = plant.execute(pl.training_motion(plant, seed=1))
     with pytest.warns(UserWarning, match="top of the search"):  # at 8 ms the slow joints need more than 20 taps
-        model = pl.identify(run.command, run.measured, dt=run.dt)  # 20 taps: joint 2 badly truncated
+        model = pl.identify(run.command, run.measured, dt=run.dt, period=run.dt)  # 20 taps: joint 2 badly truncated
     q = _path()
     res = pl.learn_path(plant, q, model, iterations=30, patience=None, progress=False)
     assert np.all(_rms(q - res.best_run.measured) < 1.3 * FLOOR)

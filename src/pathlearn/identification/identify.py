@@ -11,7 +11,7 @@ from ..errors import ExcitationError, ShapeError
 from ..estimation import LS_FLOOR, estimate
 from .model import JointModels, Selection
 
-__all__ = ["identify", "MAX_CONDITION"]
+__all__ = ["identify", "MAX_CONDITION", "MAX_STRIDE"]
 
 #: Largest condition number of the (unit-column) matrix of command lags that counts as excited.
 #: The default training motion (a 0.05 rad sweep with 0.5 mrad excitation) gives about 2e4 over
@@ -22,6 +22,9 @@ _TAP_PRIOR_STD = 10.0
 #: Random-walk memories, in multiples of the number of equations: the bias drifts by about its
 #: standard error over the record, the taps by a hundredth of theirs.
 _BIAS_MEMORY, _TAP_MEMORY = 1.0, 100.0
+#: Longest model period the default search tries, in command periods (the paper: 2, 16 ms from
+#: 8 ms commands).
+MAX_STRIDE = 4
 #: Smallest share of the measured motion's variance (about its mean) that the chosen model must
 #: explain; below it the measurements do not answer the commands (wrong data, wrong joints).
 MIN_EXPLAINED = 0.5
@@ -116,8 +119,11 @@ def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_
         ``u`` carries (e.g. ``run.command``, a :class:`~pathlearn.TimeSeries`); ``u`` and ``y``
         carrying another period than ``dt`` is a :class:`~pathlearn.PeriodError`.
     period : float, s, optional
-        The model's period, a multiple of ``dt`` (default ``dt``); ``u`` and ``y`` are both
-        decimated to it (the paper identifies at 16 ms from 8 ms commands).
+        The model's period, a multiple of ``dt``; ``u`` and ``y`` are both decimated to it (the
+        paper identifies at 16 ms from 8 ms commands). Default: the shortest of ``dt``,
+        ``2 dt`` .. ``MAX_STRIDE · dt`` (4) at which no joint's ``n_g`` is the top of its search
+        (the impulse responses fit in ``max_n_g`` taps; on the demo's 8 ms robot: 16 ms), as long
+        as the samples suffice; ``dt`` when ``n_g`` is given.
     n_g, n_t : int, optional
         Fix the number of taps (>= 1) or the dead time (>= 0, samples of ``period``) of every joint.
     max_n_t, max_n_g : int
@@ -127,9 +133,9 @@ def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_
     -------
     JointModels
         With ``noise_std`` the residual standard deviation of each joint's fit, rad. A
-        ``UserWarning`` says which joints chose the largest ``n_g`` or ``n_t`` searched (a
-        truncated impulse response makes learning slowly diverge, see the paper's section 2.1; a
-        dead time at the top of its range may be longer still).
+        ``UserWarning`` says which joints chose the largest ``n_g`` or ``n_t`` searched at the
+        chosen period (a truncated impulse response makes learning slowly diverge, see the
+        paper's section 2.1; a dead time at the top of its range may be longer still).
 
     Raises
     ------
@@ -160,17 +166,31 @@ def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_
     y = as_signal("y", y, n_joints=u.shape[1])
     if y.shape[0] != u.shape[0]:
         raise ShapeError(f"y: expected {u.shape[0]} samples like u, got {y.shape[0]}")
-    stride = as_stride("period", period, dt)
     n_t_cands = _candidates("n_t", n_t, max_n_t, 0)
     n_g_cands = _candidates("n_g", n_g, max_n_g, 1)
-    ud, yd = u[::stride], y[::stride]
+    # the default period: the shortest multiple of dt at which every impulse response fits the
+    # n_g searched (the truncation warning's own advice), dt when n_g is given
+    strides = range(1, MAX_STRIDE + 1) if period is None and len(n_g_cands) > 1 else (as_stride("period", period, dt),)
     minimum = max(n_t_cands) + max(n_g_cands) + 2 * (max(n_g_cands) + 1)
-    if ud.shape[0] < minimum:
-        raise ShapeError(
-            f"u: too few samples for the model order: n_t up to {max(n_t_cands)} and n_g up to {max(n_g_cands)} need at "
-            f"least {minimum} samples at the model period {stride * dt:g} s ({(minimum - 1) * stride + 1} at dt), got {ud.shape[0]}"
-        )
-    fits = [_fit_joint(ud[:, j], yd[:, j], n_t_cands, n_g_cands, j) for j in range(u.shape[1])]
+    fits: list = []
+    chosen = strides[0]
+    for stride in strides:
+        ud, yd = u[::stride], y[::stride]
+        if ud.shape[0] < minimum:
+            if fits:  # longer periods leave too few samples: keep the last that fitted
+                break
+            raise ShapeError(
+                f"u: too few samples for the model order: n_t up to {max(n_t_cands)} and n_g up to {max(n_g_cands)} need at "
+                f"least {minimum} samples at the model period {stride * dt:g} s ({(minimum - 1) * stride + 1} at dt), got {ud.shape[0]}"
+            )
+        try:
+            fits, chosen = [_fit_joint(ud[:, j], yd[:, j], n_t_cands, n_g_cands, j) for j in range(u.shape[1])], stride
+        except ExcitationError:
+            if fits:  # the data do not carry a longer period: keep the last that fitted
+                break
+            raise
+        if not any(fit[4].at_bound for fit in fits):
+            break
     n_ts, gs, g0s, sigmas, selections = zip(*fits)
     for what, top, at_top, advice in (
         (
@@ -184,4 +204,4 @@ def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_
         joints = [j for j, hit in enumerate(at_top) if hit]
         if joints:
             warnings.warn(f"identify: joints {joints} chose {what} = {top}, the top of the search: {advice}", stacklevel=2)
-    return JointModels(dt=stride * dt, command_dt=dt, n_t=n_ts, g=gs, g0=np.array(g0s), noise_std=np.array(sigmas), selection=selections)
+    return JointModels(dt=chosen * dt, command_dt=dt, n_t=n_ts, g=gs, g0=np.array(g0s), noise_std=np.array(sigmas), selection=selections)
