@@ -1,6 +1,6 @@
 """Learning over seeds: does Tables 1-2's learning reach the paper whatever the seed? Prints figures, asserts nothing.
 
-    python benchmarks/bench_seeds.py [--seeds 0-9] [--quick] [--identify demo|default]
+    python benchmarks/bench_seeds.py [--seeds 0-9] [--quick] [--identify demo|default|default-motion] [--feedforward paper|ours]
 
 For each seed, the demo's own stages (:mod:`pathlearn.reports.demo`, without Table 3): the
 identification experiment, Table 1's circle learned, the training path learned, the feedforward
@@ -14,7 +14,9 @@ it did beyond the plain step; then the mean and the worst over the seeds.
 ``--identify default``: the model from ``pl.identify(u, y, dt=...)`` on the demo's identification
 run without expert arguments (the learning then runs at the period identify chose) instead of the
 demo's ``period=0.016``; ``--identify default-motion``: the same on ``training_motion(robot)``
-with its defaults.
+with its defaults. ``--feedforward ours``: Table 1's and 2's feedforward is
+``Feedforward(**OURS)``, the one ``benchmarks/bench_generalization.py`` calls ours (the
+model's preview inverse as prior, reversal taps), instead of the demo's eq. (4).
 """
 
 from __future__ import annotations
@@ -25,12 +27,15 @@ import time
 import numpy as np
 
 import pathlearn as pl
+from pathlearn.feedforward import Feedforward
 from pathlearn.identification import training_motion
 from pathlearn.reports import demo
 from pathlearn.reports.paper import TABLE1, TABLE2
 from pathlearn.sim import ManutecR3
 
 CRITERIA = tuple(TABLE1["commands"])  # joint1_mrad .. trailing_mm
+#: The feedforward benchmarks/bench_generalization.py calls ours.
+OURS = {"n_w": demo.N_W, "prior": "model", "n_r": 11}
 
 
 def _seeds(text: str) -> list[int]:
@@ -53,13 +58,13 @@ def _actions(learned) -> int:
     return sum(len(getattr(it, "actions", ())) for it in learned.history)
 
 
-def one_seed(seed: int, iterations: int, how: str) -> dict:
+def one_seed(seed: int, iterations: int, how: str, feedforward: str = "paper") -> dict:
     t0 = time.perf_counter()
     robot = ManutecR3(seed=seed)
     model = _model(robot, seed, how)
     table1_learning = demo.learn_table1(robot, model, iterations, progress=False)
     training = demo.learn_training_path(robot, model, iterations, progress=False)
-    ff = demo.fit_feedforward(training, model)
+    ff = demo.fit_feedforward(training, model) if feedforward == "paper" else Feedforward(**OURS).fit(training.q_des, training.learned.commands, model=model)
     limited: list[str] = []
     table1 = demo.table1_result(robot, table1_learning, ff, limited).table()
     table2 = [row.table() for row in demo.table2_rows(robot, ff, limited)]
@@ -94,6 +99,7 @@ def main(argv=None) -> None:
     parser.add_argument(
         "--identify", choices=("demo", "default", "default-motion"), default="demo", help="the demo's period=0.016 model, or identify's defaults"
     )
+    parser.add_argument("--feedforward", choices=("paper", "ours"), default="paper", help="the demo's eq. (4), or bench_generalization's ours")
     args = parser.parse_args(argv)
     iterations = 5 if args.quick else 20
     how = {
@@ -101,13 +107,15 @@ def main(argv=None) -> None:
         "default": "pl.identify defaults on the demo's run",
         "default-motion": "pl.identify defaults on training_motion defaults",
     }
-    print(f"{iterations} iterations, model: {how[args.identify]}")
+    print(
+        f"{iterations} iterations, model: {how[args.identify]}, feedforward: {'eq. (4) (the demo)' if args.feedforward == 'paper' else f'Feedforward(**{OURS})'}"
+    )
     print("paper: Table 1 learned commands pose/path/trailing 0.069/0.046/0.051 mm, feedforward 0.216 mm; Table 2 per row")
     head = f"{'seed':>4} {'model':>5} {'n_g':<22} {'T1 learned pose/path/trail mm':>29} {'worst joint':>12} {'T1 ff':>6} {'train':>6} {'T2 mean':>7} {'T2 worst':>10} {'above':>5} {'runs':>6} {'acts':>5} {'s':>5}"
     print(head)
     rows = []
     for seed in _seeds(args.seeds):
-        r = one_seed(seed, iterations, args.identify)
+        r = one_seed(seed, iterations, args.identify, args.feedforward)
         rows.append(r)
         t1 = "/".join(f"{v:.3f}" for v in r["t1"])
         joint, t2 = f"j{r['worst_joint'][0]} {r['worst_joint'][1]:.2f}x", f"r{r['t2_worst'][0]} {r['t2_worst'][1]:.2f}x"

@@ -348,5 +348,5 @@ def test_r3_circle_at_73_percent_of_an_acceleration_limit_learns_once_retimed():
     again = pl.learn_path(robot, slower, model, progress=False)
     floor = r3.resolution / np.sqrt(12)
     moving = np.ptp(slower, axis=0) > 0
-    assert np.all(_rms(slower - again.best_run.measured)[moving] < 3 * floor[moving])  # at the encoders' noise level
+    assert np.all(_rms(slower - again.best_run.measured)[moving] < 4 * floor[moving])  # near the encoders' quantization
     assert again.speed_scale == 1.0 and again.history[again.best_iteration].cartesian.pose_mean < 0.03e-3

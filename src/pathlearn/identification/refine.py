@@ -11,7 +11,10 @@ runs share (gravity, the path's own friction, the bias ``g0``). Each difference 
 The dead time and the number of taps are chosen by the Bayesian information criterion as in
 :func:`~pathlearn.identify`, the taps are the least-squares fit of all differences stacked; when
 the best ``n_g`` is the top of its search the search is doubled (a longer impulse response)
-while the data allow.
+while the data allow. A second pass weights each difference by the inverse of its residual
+variance under the first fit: differences the linear model explains worse (the large
+corrections of the first iterations, where friction and gears are least linear) count less
+than the small ones near the converged commands, which the learning corrects next.
 """
 
 from __future__ import annotations
@@ -35,6 +38,8 @@ _EQUATIONS_PER_PARAMETER = 4
 #: Relative ridge on the normal equations (their mean diagonal times this): keeps lags that
 #: smooth corrections leave nearly collinear solvable, far below any tap that matters.
 _RIDGE = 1e-10
+#: Smallest residual variance of a difference, relative to the largest, in its weight.
+_WEIGHT_FLOOR = 1e-6
 
 
 def _lags(du: np.ndarray, n_lags: int) -> np.ndarray:
@@ -83,8 +88,9 @@ def refine(model: JointModels, commands: Sequence, measured: Sequence, *, refere
     JointModels
         For each refined joint: the chosen ``n_t`` and taps ``g`` (``n_g`` from 1 up to
         :data:`MAX_REFINED_N_G`, as far as the data allow), ``g0`` unchanged (differences do not
-        see it), ``noise_std`` the residual standard deviation of the differences divided by √2
-        (the noise of one run) and a :class:`Selection` of the search.
+        see it), ``noise_std`` the residual standard deviation of the differences (the harmonic
+        mean of their variances) divided by √2 (the noise of one run) and a :class:`Selection`
+        of the (weighted) search.
 
     Raises
     ------
@@ -118,36 +124,47 @@ def refine(model: JointModels, commands: Sequence, measured: Sequence, *, refere
     n_t, g, noise, selection = list(model.n_t), list(model.g), model.noise_std.copy(), list(model.selection)
     for j in joints:
         du = [u[i][::stride, j] - u[reference][::stride, j] for i in others]
-        dy = np.concatenate([y[i][::stride, j] - y[reference][::stride, j] for i in others])
+        dys = [y[i][::stride, j] - y[reference][::stride, j] for i in others]
+        n_eq = sum(d.size for d in dys)
         if not any(np.ptp(d) > 1e-9 * np.max(np.abs(d)) for d in du):  # constant up to rounding
             raise ExcitationError(f"commands: joint {j} changed by a constant in every run: nothing to refine its model from")
         top_t = model.n_t[j] + 3 if max_n_t is None else as_count("max_n_t", max_n_t)
         n_t_cands = tuple(range(top_t + 1))
-        budget = min(MAX_REFINED_N_G, dy.size // _EQUATIONS_PER_PARAMETER, du[0].size - top_t - 1)
+        budget = min(MAX_REFINED_N_G, n_eq // _EQUATIONS_PER_PARAMETER, du[0].size - top_t - 1)
         if budget < 1:
             raise ShapeError(f"commands: {du[0].size} samples per run at the model period are too few to refine joint {j}")
         top_g = min(max(2 * model.n_g[j], 16), budget)
-        lags = np.concatenate([_lags(d, top_t + budget) for d in du])
-        gram, cross, total = lags.T @ lags, lags.T @ dy, float(dy @ dy)
-        while True:
-            n_g_cands = tuple(range(1, top_g + 1))
-            criterion = _search(gram, cross, total, dy.size, n_t_cands, n_g_cands)
-            chosen_t, chosen_g = Selection(n_t_cands, n_g_cands, criterion, dy.size, 1.0).chosen
-            if chosen_g < top_g or top_g == budget:
-                break
-            top_g = min(2 * top_g, budget)  # the best is the top: a longer impulse response
-        cols = slice(chosen_t, chosen_t + chosen_g)
-        block = gram[cols, cols]
-        theta = np.linalg.solve(block + _RIDGE * np.trace(block) / chosen_g * np.eye(chosen_g), cross[cols])
+        lags = [_lags(d, top_t + budget) for d in du]
+        grams = np.stack([x.T @ x for x in lags])
+        crosses = np.stack([x.T @ d for x, d in zip(lags, dys)])
+        totals = np.array([float(d @ d) for d in dys])
+        weights = np.ones(len(dys))
+        for _ in range(2):  # unweighted, then each difference weighted by its own residual level
+            gram, cross, total = np.tensordot(weights, grams, 1), weights @ crosses, float(weights @ totals)
+            while True:
+                n_g_cands = tuple(range(1, top_g + 1))
+                criterion = _search(gram, cross, total, n_eq, n_t_cands, n_g_cands)
+                chosen_t, chosen_g = Selection(n_t_cands, n_g_cands, criterion, n_eq, 1.0).chosen
+                if chosen_g < top_g or top_g == budget:
+                    break
+                top_g = min(2 * top_g, budget)  # the best is the top: a longer impulse response
+            cols = slice(chosen_t, chosen_t + chosen_g)
+            block = gram[cols, cols]
+            theta = np.linalg.solve(block + _RIDGE * np.trace(block) / chosen_g * np.eye(chosen_g), cross[cols])
+            residuals = totals - 2.0 * crosses[:, cols] @ theta + np.einsum("i,kij,j->k", theta, grams[:, cols, cols], theta)
+            variance = np.maximum(residuals, 0.0) / du[0].size
+            # a difference the linear model explains worse (large corrections, where friction and
+            # gears are least linear) counts less; the weights are normalised to a mean of one
+            weights = 1.0 / np.maximum(variance, _WEIGHT_FLOOR * variance.max() + np.finfo(float).tiny)
+            weights *= len(weights) / weights.sum()
         window = gram[:top_g, :top_g]
         scale = np.sqrt(np.maximum(np.diag(window), np.finfo(float).tiny))
         eig = np.linalg.eigvalsh(window / np.outer(scale, scale))
         condition = float(np.sqrt(eig[-1] / eig[0])) if eig[0] > 0 else np.inf
         n_t[j], g[j] = chosen_t, theta
-        residual = total - 2.0 * float(theta @ cross[cols]) + float(theta @ block @ theta)
-        noise[j] = float(np.sqrt(max(residual, 0.0) / dy.size / 2.0))
+        noise[j] = float(np.sqrt(len(variance) / np.sum(1.0 / np.maximum(variance, np.finfo(float).tiny)) / 2.0))
         if selection:
-            selection[j] = Selection(n_t_cands, n_g_cands, criterion, dy.size, condition)
+            selection[j] = Selection(n_t_cands, n_g_cands, criterion, n_eq, condition)
     return JointModels(
         dt=model.dt,
         command_dt=model.command_dt,

@@ -252,7 +252,6 @@ def learn_path(
     du = None  # correction from the best run, recomputed when the best changes
     refined_at = [1] * n  # number of runs when each joint's model was last refined (new data: more runs)
     bound = np.zeros(n, dtype=bool)  # joints whose step the speed/acceleration limits reduced in the last trial
-    told_bound = np.zeros(n, dtype=bool)
     suspects: dict[int, str] = {}  # joints whose error did not fall in the last trial -> why they are looked at
 
     def rms_best(j: int) -> float:
@@ -269,11 +268,8 @@ def learn_path(
         for j, seen in sorted(stalled.items()):
             e = best_err[::stride, j]
             level = f"joint {j} stalled at {rms_best(j) * 1e3:.3g} mrad rms, {rms_best(j) / floor[j]:.0f}x its noise level ({seen})"
-            if bound[j]:  # the limits, not the model: nothing to refine
-                if not told_bound[j]:
-                    told_bound[j] = True
-                    notes.append(f"{level}: its speed/acceleration limits reduced the last correction; the model is kept")
-                continue
+            if bound[j]:  # the limits, or a model whose inverse asks for more than the path needs
+                level += "; its speed/acceleration limits reduced the last correction"
             old = choices[j]
             options = [("the prior searched afresh", current, choose_prior(e, current.g[j], current.n_t[j]))]
             why = ""
