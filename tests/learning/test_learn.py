@@ -312,6 +312,7 @@ def test_limits_that_hold_learning_back_give_the_speed_scale_that_frees_it():
     assert 0.5 < res.speed_scale < 1.0
     assert "the joint limits hold the learning back: joint 0 would need" in res.stop_reason and "acceleration limit" in res.stop_reason
     assert f"at speed_scale {res.speed_scale:.3g} (pathlearn.paths.retime" in res.stop_reason
+    assert any("joint 0 stalled" in a and "its speed/acceleration limits reduced the last correction" in a for h in res.history for a in h.actions)
     slower = pl.paths.retime(q, res.speed_scale)
     again = pl.learn_path(_Recorder(_plant(limits=limits)), slower, _model_with_error(), iterations=20, progress=False)
     assert np.all(_rms(slower - again.best_run.measured) < 1.3 * FLOOR) and again.speed_scale == 1.0

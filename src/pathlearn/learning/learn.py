@@ -137,13 +137,14 @@ def learn_path(
       correction;
     - a joint that stalls above its noise level (rms error above 3x what its encoders add,
       ``robot.resolution / √12`` and ``robot.noise_std`` if it has one) is looked at: its error
-      did not fall in a trial, or the model explains less than half of it. If the speed or
-      acceleration limits reduced its last correction, the limits are the reason and the model
-      is kept. Otherwise the prior is searched afresh and the joint's model is refined from
-      every run so far (:func:`pathlearn.identification.refine`: every learning run is
-      identification data; the dead time and a longer impulse response chosen again); whichever
-      explains the best run's error better by 3 nats of evidence replaces the joint's model and
-      its step restarts at 1. What was seen and done is in ``Iteration.actions``.
+      did not fall in a trial, or the model explains less than half of it. The prior is
+      searched afresh and the joint's model is refined from every run so far
+      (:func:`pathlearn.identification.refine`: every learning run is identification data; the
+      dead time and a longer impulse response chosen again); whichever explains the best run's
+      error better by 3 nats of evidence replaces the joint's model and its step restarts at 1,
+      else the step keeps halving. What was seen (also whether the speed/acceleration limits
+      reduced its last correction: a poor model's inverse can ask for more acceleration than the
+      path needs) and done is in ``Iteration.actions``.
 
     Every trial is checked with ``robot.limits.check`` before it is sent: corrections beyond
     ``max_deviation`` and positions beyond the limits are clamped, and where the speed or
@@ -153,10 +154,10 @@ def learn_path(
     joint above its noise level at the end, the stop reason says so in plain words and
     ``LearnResult.speed_scale`` (< 1) is the speed at which the commands the learning would send
     next fit (speeds scale with it, accelerations with its square; 95 % of the limits): run the
-    path that much slower (:func:`pathlearn.paths.retime`) and learn it again. Commands that no measurement
-    in the run can see (the last ``n_t + 1`` model samples) hold the last estimated correction. A
-    model identified at a multiple of ``robot.dt`` learns on its own grid; its corrections are
-    interpolated linearly to the command period.
+    path that much slower (:func:`pathlearn.paths.retime`) and learn it again. Commands that no
+    measurement in the run can see (the last ``n_t + 1`` model samples) hold the last estimated
+    correction. A model identified at a multiple of ``robot.dt`` learns on its own grid; its
+    corrections are interpolated linearly to the command period.
 
     Parameters
     ----------

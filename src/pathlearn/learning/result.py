@@ -74,10 +74,12 @@ class Iteration:
     update : Update or None (for index 0)
     cartesian : PathErrors or None, Cartesian errors of the measured positions when kinematics
         are known
-    actions : tuple of str, what the learner did before this trial because a joint stalled above
-        its noise level (its error did not fall, or the model explained little of it): the model
-        refined from the runs so far (dead time, number of taps, how much of the error it
-        explains) and the step reset, or why the model was kept; empty if nothing
+    actions : tuple of str, what the learner saw and did before this trial because a joint
+        stalled above its noise level (its error did not fall, or the model explained little of
+        it; whether the limits reduced its last correction): the prior searched afresh or the
+        model refined from the runs so far (dead time, number of taps, how much of the error it
+        explains) and the step reset, or that neither helped and the step it keeps; empty if
+        nothing
     """
 
     index: int
