@@ -110,6 +110,16 @@ def _tilting_line(start, end, angle, speed, name):
     return _param(lambda u: a + u[:, None] * (b - a), speed, orientation="downside", name=name, tilt=lambda u: _rot_x(angle * np.sin(2 * np.pi * u)))
 
 
+def _tilting_circle(centre, radius, angle, speed, name):
+    c = np.asarray(centre, float)
+
+    def curve(u):
+        th = 2 * np.pi * u
+        return c + radius * np.stack([np.cos(th), np.sin(th), np.zeros_like(th)], axis=1)
+
+    return _param(curve, speed, orientation="downside", name=name, tilt=lambda u: _rot_x(angle * np.sin(2 * np.pi * u)))
+
+
 @dataclass(frozen=True)
 class Case:
     """One path of the suite: what it is, which set, the payload of the robot that runs it."""
@@ -179,6 +189,16 @@ SUITE = (
         DOWN,
     ),
     Case("V circle r 150 mm, 350 mm/s, 5 kg", "validation", lambda: pl.paths.circle((1.0, -0.3, 0.9), 0.15, 0.35, orientation=DOWN, accel=ACCEL), DOWN, 5.0),
+    # round 2: what round 1's validation set lacked (a slow path, a moving wrist); appended, so
+    # that every earlier path keeps its robot seed
+    Case("V slow circle r 120 mm, 120 mm/s", "validation", lambda: pl.paths.circle((0.8, 0.35, 1.2), 0.12, 0.12, orientation=DOWN, accel=ACCEL), DOWN),
+    Case("V slow line, 80 mm/s", "validation", lambda: pl.paths.line((1.0, 0.4, 0.7), (0.6, -0.2, 1.0), 0.08, orientation=DOWN, accel=ACCEL), DOWN),
+    Case(
+        "V circle r 100 mm, tool tilting +-15 deg (wrist), 200 mm/s",
+        "validation",
+        lambda: _tilting_circle((0.85, 0.3, 1.0), 0.1, np.radians(15), 0.2, "tilting circle"),
+        DOWN,
+    ),
 )
 
 
@@ -250,6 +270,7 @@ def ff_pose_mm(robot, q, ff) -> float:
 METHODS = {
     "eq. (4) as the paper": (dict(n_w=7), False),
     "+ model prior": (dict(n_w=7, prior="model"), False),
+    "round 1: + level reversal taps": (dict(n_w=7, prior="model", n_r=11, reversal="level", reversal_speed=0.005), False),
     "reversal taps, zero prior": (dict(n_w=7, n_r=11), False),
     "ours: model prior + reversal taps": (dict(n_w=7, prior="model", n_r=11), False),
     "ours + runs and excitation as data": (dict(n_w=7, prior="model", n_r=11), True),

@@ -131,19 +131,62 @@ def test_apply_with_reversal_taps_is_the_formula_written_out(fitted_r):
     np.testing.assert_allclose(fitted_r.apply(w), np.asarray(eq4) + _reversal_by_hand(fitted_r, w), atol=1e-15)
 
 
-def test_reversal_taps_recover_a_sign_dependent_offset():
-    # learned commands = path + 0.5 mrad * sign(speed): the taps add up to it on a new path
+def test_level_reversal_taps_recover_a_sign_dependent_offset():
+    # learned commands = path + 0.5 mrad * sign(speed): the free taps add up to it on a new path
     model = _model([[1.0]], [1])
     w = _path(n=600, n_joints=1, seed=2)
     speed = np.gradient(w[:, 0]) / DT
     u = w + 5e-4 * np.tanh(speed / 0.002)[:, None]
-    ff = Feedforward(n_w=3, n_r=7, reversal_speed=0.002).fit(w, u, model=model)
+    ff = Feedforward(n_w=3, n_r=7, reversal_speed=0.002, reversal="level").fit(w, u, model=model)
     assert abs(ff.r_r_.sum() - 5e-4) < 5e-5
     other = _path(n=600, n_joints=1, seed=8)
     target = other + 5e-4 * np.tanh(np.gradient(other[:, 0]) / DT / 0.002)[:, None]
     moving = np.abs(np.gradient(other[:, 0])) / DT > 0.05
     err = np.abs(np.asarray(ff.apply(other)) - target)[moving]
     assert np.median(err) < 1e-4
+
+
+def test_transient_reversal_taps_sum_to_zero(fitted_r):
+    assert fitted_r.reversal == "transient"
+    np.testing.assert_allclose(fitted_r.r_r_.sum(axis=1), 0.0, atol=1e-18)
+    assert np.abs(fitted_r.r_r_).max() > 1e-6
+
+
+def test_transient_taps_add_nothing_while_a_joint_keeps_its_direction(fitted_r):
+    # Hand-computed: on ramps (|v| >= 0.05 rad/s = 5 v_r, tanh 1 to rounding) away from the ends,
+    # every tap sees the same sign and the taps sum to zero: the commands are eq. (4)'s exactly
+    n = 200
+    t = np.arange(n)[:, None] * DT
+    w = np.array([0.1, -0.25, 0.4]) * t + np.array([0.0, 0.3, -0.2])
+    eq4 = Feedforward.from_coefficients(fitted_r.r_, n_t=fitted_r.n_t_, stride=2, command_dt=DT).apply(w)
+    inner = slice(-int(fitted_r.reversal_offsets_.min()) + 2, n - fitted_r.lookahead_ - 2)
+    np.testing.assert_allclose(np.asarray(fitted_r.apply(w))[inner], np.asarray(eq4)[inner], rtol=0, atol=1e-15)
+    # level taps, by contrast, leave the offset sum(r_r) sign(v)
+    level = Feedforward(n_w=4, prior="model", n_r=5, reversal_speed=0.01, reversal="level")
+    level.fit(_path(n_joints=3), _path(n_joints=3) + 1e-3 * np.sign(np.gradient(_path(n_joints=3), axis=0)), model=_model([[1.0]] * 3, [1, 0, 2]))
+    assert np.abs(level.r_r_.sum(axis=1)).max() > 1e-4
+
+
+def test_transient_taps_recover_a_reversal_transient():
+    # learned commands = path + a known zero-sum combination of the window-averaged speed signs
+    # (a correction that starts ahead of each reversal and is gone 9 model samples after it):
+    # the fit finds the coefficients, and a new path gets that correction
+    from pathlearn.feedforward.filter import _dense_reversal, _reversal_offsets, _reversal_regressors
+
+    model = _model([[1.0]], [1])
+    n_r, v_r = 7, 0.002
+    c = 1e-4 * np.array([2.0, 3.0, 1.0, -0.5, -1.5, -2.0, 0.0])
+    c[-1] = -c[:-1].sum()
+    taps = _reversal_offsets(model.n_t, 2, n_r)[0][0]
+
+    def target(w):
+        return w + (_reversal_regressors(w[:, 0], taps, 2, 1.0 / (2 * DT * v_r)) @ c)[:, None]
+
+    w = np.concatenate([_path(n=600, n_joints=1, seed=s) for s in (2, 3)])
+    ff = Feedforward(n_w=3, n_r=n_r, reversal_speed=v_r).fit(w, target(w), model=model)
+    np.testing.assert_allclose(ff.r_r_[0], _dense_reversal(c, 2), atol=2e-6)
+    other = _path(n=600, n_joints=1, seed=8)
+    np.testing.assert_allclose(np.asarray(ff.apply(other)), target(other), atol=1e-5)
 
 
 @settings(max_examples=40, deadline=None)
@@ -178,12 +221,27 @@ def test_save_load_keeps_the_prior_and_the_reversal_taps(tmp_path, fitted_r):
     loaded = Feedforward.load(fitted_r.save(tmp_path / "ff"))
     for name in ("r_", "r_r_", "r_prior_", "reversal_offsets_"):
         np.testing.assert_array_equal(getattr(loaded, name), getattr(fitted_r, name))
-    assert (loaded.prior, loaded.n_r, loaded.reversal_speed, loaded.reversal_prior_std) == ("model", 5, 0.01, 1e-3)
+    assert (loaded.prior, loaded.n_r, loaded.reversal_speed, loaded.reversal_prior_std, loaded.reversal) == ("model", 5, 0.01, 1e-3, "transient")
     w = _path(n_joints=3, seed=3)
     np.testing.assert_array_equal(loaded.apply(w), fitted_r.apply(w))
     with np.load(tmp_path / "ff.npz", allow_pickle=False) as data:
         meta = json.loads(str(data["metadata"]))
     assert meta["format_version"] == 3 and meta["units"]["r_r"] == "rad" and meta["units"]["reversal_speed"] == "rad/s"
+
+
+def test_round_1_version_3_files_load_as_level_taps(tmp_path, fitted_r):
+    # version-3 files written before the transient taps carry no "reversal": their taps were free
+    path = fitted_r.save(tmp_path / "ff")
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    meta = json.loads(str(arrays.pop("metadata")))
+    del meta["reversal"]
+    with path.open("wb") as fh:
+        np.savez(fh, metadata=np.array(json.dumps(meta)), **arrays)
+    loaded = Feedforward.load(path)
+    assert loaded.reversal == "level"
+    w = _path(n_joints=3, seed=3)
+    np.testing.assert_array_equal(loaded.apply(w), fitted_r.apply(w))
 
 
 def test_loads_format_version_2_without_reversal_taps(tmp_path):
@@ -226,6 +284,8 @@ def test_without_the_new_options_fit_is_eq4():
         (dict(n_r=-1), ValueError, "n_r"),
         (dict(n_r=3, reversal_speed=0.0), ValueError, "reversal_speed"),
         (dict(n_r=3, reversal_prior_std=-1.0), ValueError, "reversal_prior_std"),
+        (dict(n_r=3, reversal="sign"), ValueError, "reversal: expected one of \\('transient', 'level'\\), got 'sign'"),
+        (dict(n_r=1), ValueError, "n_r: the transient reversal taps need n_r >= 2"),
     ],
 )
 def test_bad_new_hyper_parameters(kwargs, error, match):

@@ -155,8 +155,9 @@ def test_estimator_contract():
         "force_prior_std": 1e-4,
         "prior": "zero",
         "n_r": 0,
-        "reversal_speed": 0.005,
+        "reversal_speed": 0.002,
         "reversal_prior_std": 1e-3,
+        "reversal": "transient",
     }  # __init__ stores hyper-parameters only
     for call in (lambda: ff.apply(np.zeros((5, 1))), ff.stream, lambda: ff.save("x")):
         with pytest.raises(pl.NotFittedError, match="not fitted yet"):

@@ -42,13 +42,16 @@ from ..estimation import estimate
 from ..identification import JointModels
 from ..interfaces import TimeSeries
 
-__all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION", "PRIORS", "preview_inverse"]
+__all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION", "PRIORS", "REVERSALS", "preview_inverse"]
 
 #: Version of the saved layout; :meth:`Feedforward.load` reads this one, version 2 (no reversal
 #: taps) and version 1 (eq. 4 only).
 FORMAT_VERSION = 3
 #: What the prior of the position coefficients is centred on: zero (the paper) or the model's preview inverse.
 PRIORS = ("zero", "model")
+#: How the reversal taps are fitted: their coefficients summing to zero (a correction that dies out
+#: once the reversal has left the window) or free (a ``sign(v)`` offset that stays; round 1).
+REVERSALS = ("transient", "level")
 #: Model samples the reversal taps reach beyond the dead time (the newest is ``n_t + _REVERSAL_LEAD``).
 _REVERSAL_LEAD = 2
 #: Hz, bandwidth of the path spectrum the preview inverse is designed for (see preview_inverse).
@@ -455,9 +458,17 @@ class Feedforward:
         Number of reversal taps per joint (default 0: none, the paper). 11 (with ``prior="model"``)
         is what ``benchmarks/bench_generalization.py`` chose on its validation paths.
     reversal_speed : float rad/s
-        ``v_r`` of the reversal taps: planned joint speeds well below it count as a reversal.
+        ``v_r`` of the reversal taps: planned joint speeds well below it count as a reversal
+        (default 0.002, chosen on the validation paths; round 1 used 0.005).
     reversal_prior_std : float rad
         Prior standard deviation of each reversal coefficient (around zero).
+    reversal : ``"transient"`` (default) or ``"level"``
+        How the reversal taps are fitted. ``"transient"``: their coefficients sum to zero, so a
+        joint that keeps its direction gets no reversal correction and the correction of a
+        reversal dies out once it is older than the taps reach (a PI speed loop integrates a
+        steady friction away). ``"level"`` (round 1): free coefficients, whose sum stays as an
+        offset ``sum(r_r) sign(v)`` at every speed; on paths slower than the training path that
+        offset made ours worse than eq. (4) (``benchmarks/bench_generalization.py``).
 
     Attributes (after :meth:`fit`)
     ------------------------------
@@ -481,8 +492,9 @@ class Feedforward:
         force_prior_std: float = 1e-4,
         prior: str = "zero",
         n_r: int = 0,
-        reversal_speed: float = 0.005,
+        reversal_speed: float = 0.002,
         reversal_prior_std: float = 1e-3,
+        reversal: str = "transient",
     ):
         self.n_w = n_w
         self.n_f = n_f
@@ -492,6 +504,7 @@ class Feedforward:
         self.n_r = n_r
         self.reversal_speed = reversal_speed
         self.reversal_prior_std = reversal_prior_std
+        self.reversal = reversal
 
     @classmethod
     def from_coefficients(
@@ -506,10 +519,11 @@ class Feedforward:
         prior_std: float = 1.0,
         force_prior_std: float = 1e-4,
         r_r=None,
-        reversal_speed: float = 0.005,
+        reversal_speed: float = 0.002,
         r_prior=None,
         prior: str = "zero",
         reversal_prior_std: float = 1e-3,
+        reversal: str = "transient",
     ) -> Feedforward:
         """A fitted filter from known coefficients (e.g. ported from elsewhere or written by hand).
 
@@ -526,6 +540,8 @@ class Feedforward:
         reversal_speed : float rad/s, ``v_r`` of the reversal taps
         r_prior : (n_joints, n_w) rad/rad, optional, the prior mean the coefficients were fitted
             around (default zeros)
+        prior, reversal_prior_std, reversal : the hyper-parameters the coefficients were fitted
+            with (recorded, not used: the commands depend only on the coefficients)
         """
         r = as_table("r", r, rows="joint", columns="tap", n_columns="n_w")
         if r.shape[1] == 0:
@@ -554,6 +570,7 @@ class Feedforward:
             n_r=n_r,
             reversal_speed=reversal_speed,
             reversal_prior_std=reversal_prior_std,
+            reversal=reversal,
         )
         ff._set_learned(r, r_f, n_t, stride, command_dt, np.zeros(n) if noise_std is None else noise_std, r_r=r_r, r_prior=r_prior)
         return ff
@@ -565,6 +582,8 @@ class Feedforward:
             raise ShapeError(f"n_t: expected {n} dead times (one per row of r), got {len(n_t)}")
         if self.prior not in PRIORS:
             raise ValueError(f"prior: expected one of {PRIORS}, got {self.prior!r}")
+        if self.reversal not in REVERSALS:
+            raise ValueError(f"reversal: expected one of {REVERSALS}, got {self.reversal!r}")
         self.r_ = readonly(as_table("r", r, rows="joint", columns="tap"))
         self.r_f_ = readonly(as_table("r_f", r_f, rows="joint", columns="tap"))
         self.r_r_ = readonly(np.zeros((n, 0)) if r_r is None else as_table("r_r", r_r, rows="joint", columns="tap"))
@@ -646,6 +665,12 @@ class Feedforward:
         n_r = as_count("n_r", self.n_r)
         reversal_speed = as_positive("reversal_speed", self.reversal_speed)
         reversal_prior_std = as_positive("reversal_prior_std", self.reversal_prior_std)
+        if self.reversal not in REVERSALS:
+            raise ValueError(f"reversal: expected one of {REVERSALS}, got {self.reversal!r}")
+        transient = self.reversal == "transient"
+        if transient and n_r == 1:
+            raise ValueError("n_r: the transient reversal taps need n_r >= 2 (their coefficients sum to zero), got 1")
+        n_rev = n_r - 1 if transient and n_r else n_r  # free reversal coefficients
         if not isinstance(model, JointModels):
             raise TypeError(f"model: expected JointModels, got {type(model).__name__}")
         ws, us = _as_paths(w), _as_paths(u_new)
@@ -680,15 +705,19 @@ class Feedforward:
                 keep = np.ones(n_w, dtype=bool)
             variances = prior_var[keep]
             if n_r:
-                phi = np.hstack([phi, np.concatenate([_reversal_regressors(x[:, j], taps[j], model.stride, rscale) for x in ws])])
-                variances = np.concatenate([variances, np.full(n_r, reversal_prior_std**2)])
+                rev = np.concatenate([_reversal_regressors(x[:, j], taps[j], model.stride, rscale) for x in ws])
+                if transient:  # c_nr = -(c_1 + ... + c_nr-1): regressors relative to the oldest tap
+                    rev = rev[:, :-1] - rev[:, -1:]
+                phi = np.hstack([phi, rev])
+                variances = np.concatenate([variances, np.full(rev.shape[1], reversal_prior_std**2)])
             # the prior is centred on r0: estimate the difference from it
             target = np.concatenate([y[:, j] - x[:, j] for x, y in zip(ws, us)]) - phi[:, :n_w] @ r0[j]
             theta, noise[j] = estimate(phi, target, prior_var=variances, memory=np.full(phi.shape[1], _MEMORY * target.size))
             r[j] = r0[j] + theta[:n_w]
-            r_f[j, keep[n_w:]] = theta[n_w : phi.shape[1] - n_r]
+            r_f[j, keep[n_w:]] = theta[n_w : phi.shape[1] - n_rev]
             if n_r:
-                r_r[j] = _dense_reversal(theta[phi.shape[1] - n_r :], model.stride)
+                c = theta[phi.shape[1] - n_rev :]
+                r_r[j] = _dense_reversal(np.append(c, -c.sum()) if transient else c, model.stride)
         self._set_learned(r, r_f, model.n_t, model.stride, model.command_dt, noise, r_r=r_r, r_prior=r0)
         return self
 
@@ -768,6 +797,7 @@ class Feedforward:
             "n_r": self.n_r,
             "reversal_speed": float(self.reversal_speed),
             "reversal_prior_std": float(self.reversal_prior_std),
+            "reversal": self.reversal,
         }
         arrays = {"r": self.r_, "r_f": self.r_f_, "noise_std": self.noise_std_, "r_r": self.r_r_, "r_prior": self.r_prior_}
         return _npzfile.write(path, meta, arrays)
@@ -797,4 +827,5 @@ class Feedforward:
                 r_prior=data.get("r_prior"),
                 prior=meta.get("prior", "zero"),
                 reversal_prior_std=meta.get("reversal_prior_std", 1e-3),
+                reversal=meta.get("reversal", "level"),  # round 1's version-3 files: free taps
             )
