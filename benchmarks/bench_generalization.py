@@ -266,16 +266,20 @@ def ff_pose_mm(robot, q, ff) -> float:
     return pose_mm(robot, q, u)
 
 
-#: The feedforwards compared: label -> (Feedforward hyper-parameters, also trained on the learning and excitation runs)
+#: The feedforwards compared: label -> (Feedforward hyper-parameters, data): "path" the training
+#: path alone; "prior run" the excitation run fitted first as the prior (``fit(prior_runs=...)``);
+#: "as data" the learning runs and the excitation run as further training pairs.
 METHODS = {
-    "eq. (4) as the paper": (dict(n_w=7), False),
-    "+ model prior": (dict(n_w=7, prior="model"), False),
-    "round 1: + level reversal taps": (dict(n_w=7, prior="model", n_r=11, reversal="level", reversal_speed=0.005), False),
-    "reversal taps, zero prior": (dict(n_w=7, n_r=11), False),
-    "ours: model prior + reversal taps": (dict(n_w=7, prior="model", n_r=11), False),
-    "ours + runs and excitation as data": (dict(n_w=7, prior="model", n_r=11), True),
+    "eq. (4) as the paper": (dict(n_w=7), "path"),
+    "+ model prior": (dict(n_w=7, prior="model"), "path"),
+    "round 1: + level reversal taps": (dict(n_w=7, prior="model", n_r=11, reversal="level", reversal_speed=0.005), "path"),
+    "reversal taps, zero prior": (dict(n_w=7, n_r=11), "path"),
+    "model prior + reversal taps": (dict(n_w=7, prior="model", n_r=11), "path"),
+    "ours: + excitation run as prior": (dict(n_w=7, prior="model", n_r=11), "prior run"),
+    "eq. (4) + excitation run as prior": (dict(n_w=7), "prior run"),
+    "ours, runs + excitation as data": (dict(n_w=7, prior="model", n_r=11), "as data"),
 }
-MAIN = ("eq. (4) as the paper", "ours: model prior + reversal taps")
+MAIN = ("eq. (4) as the paper", "ours: + excitation run as prior")
 
 
 def fit_all(trained: Trained) -> dict:
@@ -283,13 +287,14 @@ def fit_all(trained: Trained) -> dict:
     (measured, command) of its learning runs and of the excitation run: commands that make the
     robot follow what was measured)."""
     out = {}
-    for label, (params, extra) in METHODS.items():
+    for label, (params, data) in METHODS.items():
         ws, us = [trained.q], [trained.learned.commands]
-        if extra:
+        if data == "as data":
             runs = (*trained.learned.runs, trained.excitation)
             ws += [pl.TimeSeries(np.asarray(r.measured), r.dt) for r in runs]
             us += [pl.TimeSeries(np.asarray(r.command), r.dt) for r in runs]
-        out[label] = pl.Feedforward(**params).fit(ws, us, model=trained.model)
+        prior_runs = trained.excitation if data == "prior run" else None
+        out[label] = pl.Feedforward(**params).fit(ws, us, model=trained.model, prior_runs=prior_runs)
     return out
 
 
@@ -337,15 +342,32 @@ def print_ablation(results: dict) -> None:
 
 # --------------------------------------------------------------------------- the linear plant
 
-PLANT_TRAIN_HZ = 0.5
-PLANT_VALIDATION_HZ = (0.8, 2.0)
-PLANT_TEST_HZ = (0.2, 1.5, 2.5)
+
+@dataclass(frozen=True)
+class PlantCase:
+    """A six-joint linear plant (second-order joints behind dead times of 8 ms samples), the
+    frequency of its training sines, and the frequencies of its validation and test sines (Hz)."""
+
+    name: str
+    natural_frequency: tuple  # rad/s
+    damping: tuple
+    n_t: tuple  # samples of 8 ms
+    train_hz: float
+    validation_hz: tuple
+    test_hz: tuple
+
+    def plant(self, seed: int):
+        return pl.sim.LinearPlant.second_order(list(self.natural_frequency), list(self.damping), n_t=list(self.n_t), resolution=1e-5, noise_std=2e-5, seed=seed)
 
 
-def _plant(seed: int):
-    return pl.sim.LinearPlant.second_order(
-        [30.0, 40.0, 50.0, 35.0, 60.0, 45.0], [0.6, 0.7, 0.8, 0.5, 0.7, 0.9], n_t=[1, 2, 3, 2, 1, 2], resolution=1e-5, noise_std=2e-5, seed=seed
-    )
+PLANTS = (
+    # round 1's: well damped, short dead times; eq. (4) already 72x at 5 times the training frequency
+    PlantCase("round 1", (30.0, 40.0, 50.0, 35.0, 60.0, 45.0), (0.6, 0.7, 0.8, 0.5, 0.7, 0.9), (1, 2, 3, 2, 1, 2), 0.5, (0.8, 2.0), (0.2, 1.5, 2.5)),
+    # round 2, as hard as the issue's (eq. 4 about 10x): lightly damped joints of 1.9-4 Hz, dead
+    # times of 24-40 ms (half-samples at 16 ms on three joints), tested at 7-8 times the training
+    # frequency; fixed (and eq. 4 measured) before ours was
+    PlantCase("light damping", (12.0, 16.0, 20.0, 14.0, 25.0, 18.0), (0.2, 0.25, 0.3, 0.2, 0.35, 0.25), (3, 4, 5, 4, 3, 5), 0.3, (1.0, 1.5), (2.0, 2.5)),
+)
 
 
 def _sines(freq: float, seed: int, seconds: float = 6.0, rest: float = 0.5, amplitude: float = 0.2, dt: float = 0.008):
@@ -357,26 +379,50 @@ def _sines(freq: float, seed: int, seconds: float = 6.0, rest: float = 0.5, ampl
     return pl.TimeSeries(w, dt)
 
 
-def run_plant(seed: int, iterations: int) -> None:
-    plant = _plant(seed)
+def plant_factors(case: PlantCase, seed: int, iterations: int) -> tuple[dict, dict]:
+    """({label: {(group, Hz): factor}}, facts): the factor of the rms joint error (true output)
+    over without, for every method but "as data", on a fresh plant of another noise seed."""
+    plant = case.plant(seed)
     run = plant.execute(pl.training_motion(plant, period=PERIOD, seed=seed))
     model = pl.identify(run.command, run.measured, dt=run.dt, period=PERIOD)
-    w_train = _sines(PLANT_TRAIN_HZ, seed)
+    w_train = _sines(case.train_hz, seed)
     learned = pl.learn_path(plant, w_train, model, iterations=iterations, progress=False)
-    ffs = {label: pl.Feedforward(**params).fit(w_train, learned.commands, model=model) for label, (params, extra) in METHODS.items() if not extra}
+    ffs = {
+        label: pl.Feedforward(**params).fit(w_train, learned.commands, model=model, prior_runs=run if data == "prior run" else None)
+        for label, (params, data) in METHODS.items()
+        if data != "as data"
+    }
 
-    def rms(w, u):  # joint error (true output), rad
-        return float(np.sqrt(np.mean((np.asarray(w) - _plant(seed + 1).execute(u).true) ** 2)))
+    def rms(w, u):
+        return float(np.sqrt(np.mean((np.asarray(w) - case.plant(seed + 1).execute(u).true) ** 2)))
 
-    print("\nlinear plant: six second-order joints (30-60 rad/s, damping 0.5-0.9, dead times 1-3 samples), noise and quantization;")
-    print(f"  identified n_t = {model.n_t}, n_g = {model.n_g} at {PERIOD * 1e3:g} ms; trained on sines of {PLANT_TRAIN_HZ} Hz")
-    print(f"  factor of the rms joint error over without; learning its own path: {rms(w_train, w_train) / rms(w_train, learned.commands):.0f}x")
-    print(f"  {'set':<10} {'Hz':>4} " + " ".join(f"{label[:20]:>21}" for label in ffs))
-    for group, freqs in (("test", PLANT_TEST_HZ), ("validation", PLANT_VALIDATION_HZ)):
+    out: dict = {label: {} for label in ffs}
+    for group, freqs in (("test", case.test_hz), ("validation", case.validation_hz)):
         for k, f in enumerate(freqs):
             w = _sines(f, seed + 10 + k)
             base = rms(w, w)
-            print(f"  {group:<10} {f:4.1f} " + " ".join(f"{base / rms(w, ff.apply(w)):20.0f}x" for ff in ffs.values()))
+            for label, ff in ffs.items():
+                out[label][(group, f)] = base / rms(w, ff.apply(w))
+    facts = {"n_t": model.n_t, "n_g": model.n_g, "own": rms(w_train, w_train) / rms(w_train, learned.commands)}
+    return out, facts
+
+
+def run_plant(seed: int, iterations: int) -> dict:
+    """Print the factors per plant; return {plant name: factors}."""
+    results = {}
+    for case in PLANTS:
+        factors, facts = plant_factors(case, seed, iterations)
+        results[case.name] = factors
+        print(
+            f"\nlinear plant '{case.name}': second-order joints of {min(case.natural_frequency):g}-{max(case.natural_frequency):g} rad/s, "
+            f"damping {min(case.damping):g}-{max(case.damping):g}, dead times {min(case.n_t)}-{max(case.n_t)} samples of 8 ms, noise and quantization;"
+        )
+        print(f"  identified n_t = {facts['n_t']}, n_g = {facts['n_g']} at {PERIOD * 1e3:g} ms; trained on sines of {case.train_hz} Hz")
+        print(f"  factor of the rms joint error over without; learning its own path: {facts['own']:.0f}x")
+        print(f"  {'set':<10} {'Hz':>4} " + " ".join(f"{label[:20]:>21}" for label in factors))
+        for key in factors[MAIN[0]]:
+            print(f"  {key[0]:<10} {key[1]:4.1f} " + " ".join(f"{factors[label][key]:20.0f}x" for label in factors))
+    return results
 
 
 # --------------------------------------------------------------------------- the paper's tables

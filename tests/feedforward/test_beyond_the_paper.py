@@ -1,6 +1,7 @@
 """prior="model" (the model's preview inverse) and the reversal taps of Feedforward."""
 
 import json
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -298,3 +299,45 @@ def test_bad_reversal_coefficients_and_model():
         Feedforward.from_coefficients(np.ones((1, 2)), n_t=(1,), stride=2, command_dt=DT, r_r=np.ones((1, 4)))
     with pytest.raises(TypeError, match="model: expected JointModels"):
         preview_inverse("model", 3)
+
+
+@pytest.fixture(scope="module")
+def plant_run():
+    plant = pl.sim.LinearPlant.second_order([30.0, 45.0], [0.6, 0.8], n_t=[1, 2], resolution=1e-5, noise_std=2e-5, seed=0)
+    return plant.execute(pl.training_motion(plant, period=0.016, seed=0))
+
+
+def test_prior_runs_give_a_joint_the_paths_never_move_the_runs_filter(plant_run):
+    model = _model([[0.2, 0.5, 0.3], [0.3, 0.4, 0.3]], [1, 2])
+    w = _path()
+    w[:, 1] = 0.4  # joint 2 never moves on the path
+    u = w + 0.1 * (np.roll(w, -6, axis=0) - w)
+    params = dict(n_w=5, prior="model", n_r=5)
+    ff = Feedforward(**params).fit(w, u, model=model, prior_runs=plant_run)
+    runs_only = Feedforward(**params).fit(plant_run.measured, plant_run.command, model=model)
+    # joint 2: the runs' fit is the prior mean, and without data the paths' fit keeps it exactly
+    np.testing.assert_array_equal(ff.r_prior_[1], runs_only.r_[1])
+    np.testing.assert_array_equal(ff.r_[1], runs_only.r_[1])
+    np.testing.assert_array_equal(ff.r_r_[1], runs_only.r_r_[1])
+    # joint 1, which the path moves, is fitted as without the runs
+    without = Feedforward(**params).fit(w, u, model=model)
+    np.testing.assert_array_equal(ff.r_prior_[0], preview_inverse(model, 5)[0])
+    np.testing.assert_array_equal(ff.r_[0], without.r_[0])
+    np.testing.assert_array_equal(ff.r_r_[0], without.r_r_[0])
+    # a list of runs is the same as one run
+    np.testing.assert_array_equal(Feedforward(**params).fit(w, u, model=model, prior_runs=[plant_run]).r_, ff.r_)
+
+
+def test_bad_prior_runs(plant_run):
+    model = _model([[1.0], [1.0]], [1, 1])
+    w = _path()
+    with pytest.raises(ValueError, match="prior_runs: not with force taps \\(n_f = 2\\)"):
+        Feedforward(n_w=3, n_f=2).fit(w, w, model=model, forces=np.ones_like(w), prior_runs=plant_run)
+    with pytest.raises(TypeError, match="prior_runs\\[1\\]: expected a Run \\(measured, command, dt\\), got ndarray"):
+        Feedforward(n_w=3).fit(w, w, model=model, prior_runs=[plant_run, w])
+    with pytest.raises(pl.PeriodError, match="prior_runs: the run's dt 0.004 s differs from model.command_dt 0.008 s"):
+        Feedforward(n_w=3).fit(
+            w, w, model=model, prior_runs=SimpleNamespace(measured=np.asarray(plant_run.measured), command=np.asarray(plant_run.command), dt=0.004)
+        )
+    with pytest.raises(ValueError, match="prior_runs: expected a Run or a non-empty list"):
+        Feedforward(n_w=3).fit(w, w, model=model, prior_runs=[])

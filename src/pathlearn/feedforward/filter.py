@@ -37,7 +37,7 @@ from numba import njit
 
 from .. import _npzfile
 from .._validation import as_count, as_positive, as_signal, as_table, as_vector, check_dt, check_period, readonly
-from ..errors import NotFittedError, ShapeError
+from ..errors import NotFittedError, PeriodError, ShapeError
 from ..estimation import estimate
 from ..identification import JointModels
 from ..interfaces import TimeSeries
@@ -62,6 +62,8 @@ _RIDGE = 1e-8
 _N_FREQ = 2048
 #: Random-walk memory of the filter parameters, in multiples of the number of equations.
 _MEMORY = 100.0
+#: rad, a joint whose position range on every path is below this is "at rest" (see fit's prior_runs).
+_AT_REST = 1e-3
 #: Force regressors whose largest magnitude is below this fraction of the largest force are zero
 #: to rounding (e.g. the contact torque on an axis through the contact point): their taps stay 0.
 _NEGLIGIBLE_FORCE = 1e-12
@@ -631,7 +633,7 @@ class Feedforward:
         scale = 1.0 / (2.0 * self.command_dt_ * float(self.reversal_speed)) if self.r_r_.shape[1] else 0.0
         return self.r_r_, self.reversal_offsets_, scale
 
-    def fit(self, w, u_new, *, model: JointModels, forces=None, current=None) -> Feedforward:
+    def fit(self, w, u_new, *, model: JointModels, forces=None, current=None, prior_runs=None) -> Feedforward:
         """Estimate ``r_w`` (and ``r_f``) per joint from desired paths and the commands learned for them.
 
         Parameters
@@ -647,12 +649,21 @@ class Feedforward:
             (:func:`pathlearn.contact.predicted_joint_forces`).
         current : like ``w``, N m, optional
             The current forces ``f(k)`` of eq. (5); default ``forces`` (the prediction).
+        prior_runs : Run or list of Run, optional
+            Executed runs (e.g. the identification run of :func:`pathlearn.training_motion`, which
+            moves every joint) for the joints that no path moves (by less than 1 mrad): their
+            coefficients (position and reversal taps) are fitted to the runs' pairs
+            (``run.measured``, ``run.command``), the commands that made the robot follow what was
+            measured, around the prior, instead of being the prior alone. Joints the paths move
+            are fitted as without. At ``model.command_dt``; not with force taps (the runs carry
+            no forces).
 
         Returns
         -------
         self
 
-        Joints that do not move in any path get ``r_w = 0`` (commands equal to the path); force
+        Joints that do not move in any path (and, with ``prior_runs``, in any run) get the prior
+        mean: ``r_w = 0`` with ``prior="zero"`` (commands equal to the path); force
         regressors that vanish (to rounding) on a joint leave its ``r_f`` at 0, so zero forces
         give exactly the coefficients of eq. (4).
         """
@@ -689,37 +700,75 @@ class Feedforward:
         offsets = self._offsets(model.n_t, model.stride, max(n_w, n_f))
         scale = max((float(np.abs(f).max()) for f in fs), default=0.0)
         prior_var = np.concatenate([np.full(n_w, prior_std**2), np.full(n_f, force_prior_std**2)])
-        r0 = preview_inverse(model, n_w) if self.prior == "model" else np.zeros((n, n_w))
         taps = _reversal_offsets(model.n_t, model.stride, n_r)[0]
         rscale = 1.0 / (2.0 * model.command_dt * reversal_speed)
-        r, r_f, noise = np.empty((n, n_w)), np.zeros((n, n_f)), np.empty(n)
-        r_r = np.zeros((n, model.stride * (n_r + 1) + 1 if n_r else 0))
-        for j in range(n):
-            phi = np.concatenate([_regressors(x[:, j], x[:, j], offsets[j, :n_w]) for x in ws])
-            if n_f:
-                phi_f = np.concatenate([_regressors(f[:, j], c[:, j], offsets[j, :n_f]) for f, c in zip(fs, cs)])
-                informative = np.abs(phi_f).max(axis=0) > _NEGLIGIBLE_FORCE * scale
-                phi = np.hstack([phi, phi_f[:, informative]])
-                keep = np.concatenate([np.ones(n_w, dtype=bool), informative])
-            else:
-                keep = np.ones(n_w, dtype=bool)
-            variances = prior_var[keep]
-            if n_r:
-                rev = np.concatenate([_reversal_regressors(x[:, j], taps[j], model.stride, rscale) for x in ws])
-                if transient:  # c_nr = -(c_1 + ... + c_nr-1): regressors relative to the oldest tap
-                    rev = rev[:, :-1] - rev[:, -1:]
-                phi = np.hstack([phi, rev])
-                variances = np.concatenate([variances, np.full(rev.shape[1], reversal_prior_std**2)])
-            # the prior is centred on r0: estimate the difference from it
-            target = np.concatenate([y[:, j] - x[:, j] for x, y in zip(ws, us)]) - phi[:, :n_w] @ r0[j]
-            theta, noise[j] = estimate(phi, target, prior_var=variances, memory=np.full(phi.shape[1], _MEMORY * target.size))
-            r[j] = r0[j] + theta[:n_w]
-            r_f[j, keep[n_w:]] = theta[n_w : phi.shape[1] - n_rev]
-            if n_r:
-                c = theta[phi.shape[1] - n_rev :]
-                r_r[j] = _dense_reversal(np.append(c, -c.sum()) if transient else c, model.stride)
+
+        def solve(ws, us, fs, cs, r0, c0):
+            """Per joint, ``r_w`` around ``r0``, ``r_f`` around 0 and the reversal taps ``c``
+            (n_joints, n_r) around ``c0`` fitted to the pairs ``(ws, us)``; and the noise."""
+            r, r_f, c, noise = np.empty((n, n_w)), np.zeros((n, n_f)), np.zeros((n, n_r)), np.empty(n)
+            for j in range(n):
+                phi = np.concatenate([_regressors(x[:, j], x[:, j], offsets[j, :n_w]) for x in ws])
+                if n_f:
+                    phi_f = np.concatenate([_regressors(f[:, j], g[:, j], offsets[j, :n_f]) for f, g in zip(fs, cs)])
+                    informative = np.abs(phi_f).max(axis=0) > _NEGLIGIBLE_FORCE * scale
+                    phi = np.hstack([phi, phi_f[:, informative]])
+                    keep = np.concatenate([np.ones(n_w, dtype=bool), informative])
+                else:
+                    keep = np.ones(n_w, dtype=bool)
+                variances = prior_var[keep]
+                centre = r0[j]
+                if n_r:
+                    rev = np.concatenate([_reversal_regressors(x[:, j], taps[j], model.stride, rscale) for x in ws])
+                    if transient:  # c_nr = -(c_1 + ... + c_nr-1): regressors relative to the oldest tap
+                        rev = rev[:, :-1] - rev[:, -1:]
+                    phi = np.hstack([phi, rev])
+                    variances = np.concatenate([variances, np.full(n_rev, reversal_prior_std**2)])
+                # the prior is centred on (r0, c0): estimate the difference from it
+                target = np.concatenate([y[:, j] - x[:, j] for x, y in zip(ws, us)]) - phi[:, :n_w] @ centre
+                if n_r:
+                    target -= rev @ c0[j, :n_rev]
+                theta, noise[j] = estimate(phi, target, prior_var=variances, memory=np.full(phi.shape[1], _MEMORY * target.size))
+                r[j] = centre + theta[:n_w]
+                r_f[j, keep[n_w:]] = theta[n_w : phi.shape[1] - n_rev]
+                if n_r:
+                    free = c0[j, :n_rev] + theta[phi.shape[1] - n_rev :]
+                    c[j] = np.append(free, -free.sum()) if transient else free
+            return r, r_f, c, noise
+
+        r0 = preview_inverse(model, n_w) if self.prior == "model" else np.zeros((n, n_w))
+        c0 = np.zeros((n, n_r))
+        if prior_runs is not None:  # the runs' fit is the prior of the joints the paths leave at rest
+            pw, pu = self._prior_pairs(prior_runs, model)
+            rest = np.all([np.ptp(x, axis=0) < _AT_REST for x in ws], axis=0)
+            r_runs, _, c_runs, _ = solve(pw, pu, [], [], r0, c0)
+            r0, c0 = np.where(rest[:, None], r_runs, r0), np.where(rest[:, None], c_runs, c0)
+        r, r_f, c, noise = solve(ws, us, fs, cs, r0, c0)
+        r_r = np.array([_dense_reversal(row, model.stride) for row in c]) if n_r else np.zeros((n, 0))
         self._set_learned(r, r_f, model.n_t, model.stride, model.command_dt, noise, r_r=r_r, r_prior=r0)
         return self
+
+    def _prior_pairs(self, prior_runs, model) -> tuple[list, list]:
+        """Validated (measured, command) pairs of ``prior_runs``."""
+        if self.n_f:
+            raise ValueError(f"prior_runs: not with force taps (n_f = {self.n_f}): the runs carry no forces")
+        runs = _as_paths(prior_runs)
+        if not runs:
+            raise ValueError("prior_runs: expected a Run or a non-empty list of Runs, got an empty list")
+        ws, us = [], []
+        for p, run in enumerate(runs):
+            name = f"prior_runs[{p}]" if len(runs) > 1 else "prior_runs"
+            if not (hasattr(run, "measured") and hasattr(run, "command") and hasattr(run, "dt")):
+                raise TypeError(f"{name}: expected a Run (measured, command, dt), got {type(run).__name__}")
+            if abs(float(run.dt) - model.command_dt) > 1e-9 * model.command_dt:
+                raise PeriodError(f"{name}: the run's dt {float(run.dt)} s differs from model.command_dt {model.command_dt} s")
+            x = as_signal(f"{name}.measured", np.asarray(run.measured), n_joints=model.n_joints, min_samples=2)
+            y = as_signal(f"{name}.command", np.asarray(run.command), n_joints=model.n_joints)
+            if x.shape != y.shape:
+                raise ShapeError(f"{name}.command: expected shape {x.shape} like {name}.measured, got {y.shape}")
+            ws.append(x)
+            us.append(y)
+        return ws, us
 
     @staticmethod
     def _path_forces(n_f: int, ws: list, forces, current, *, one_path: bool = False) -> tuple[list, list]:
