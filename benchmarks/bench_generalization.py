@@ -407,12 +407,14 @@ def plant_factors(case: PlantCase, seed: int, iterations: int) -> tuple[dict, di
     return out, facts
 
 
-def run_plant(seed: int, iterations: int) -> dict:
+def run_plant(seed: int, iterations: int, *, show: bool = True) -> dict:
     """Print the factors per plant; return {plant name: factors}."""
     results = {}
     for case in PLANTS:
         factors, facts = plant_factors(case, seed, iterations)
         results[case.name] = factors
+        if not show:
+            continue
         print(
             f"\nlinear plant '{case.name}': second-order joints of {min(case.natural_frequency):g}-{max(case.natural_frequency):g} rad/s, "
             f"damping {min(case.damping):g}-{max(case.damping):g}, dead times {min(case.n_t)}-{max(case.n_t)} samples of 8 ms, noise and quantization;"
@@ -441,16 +443,25 @@ PAPER_TABLE2 = {  # mm, the paper's Table 2 "with feedforward control"
 }
 
 
-def run_paper(trained: Trained, ffs: dict, seed: int) -> None:
-    print("\nthe paper's paths (Table 1: hor. circle, gripper downside, 375 mm/s; Table 2), mean pose error mm")
-    print(f"  {'path':<52} {'mm/s':>5} {'without':>8} {'eq. (4)':>8} {'ours':>8} {'paper':>7}")
-    for k, ((name, speed), paper) in enumerate(PAPER_TABLE2.items()):
+def run_paper(trained: Trained, ffs: dict, seed: int, *, show: bool = True) -> dict:
+    """{(path, mm/s): {"without", *MAIN} mm} over Table 1's circle and the rows of Table 2."""
+    rows = {}
+    for k, (name, speed) in enumerate(PAPER_TABLE2):
         robot = pl.sim.ManutecR3(seed=1000 * (seed + 1) + 500 + k)
         q = ex.joint_path(robot, name, speed)[1]
-        without = pose_mm(pl.sim.ManutecR3(seed=1000 * (seed + 1) + 500 + k), q, q)
-        cells = [ff_pose_mm(pl.sim.ManutecR3(seed=1000 * (seed + 1) + 500 + k), q, ffs[label]) for label in MAIN]
-        mark = "" if cells[1] <= paper else "  (above the paper)"
-        print(f"  {name[:52]:<52} {speed:5d} {without:8.3f} {cells[0]:8.4f} {cells[1]:8.4f} {paper:7.3f}{mark}")
+        row = {"without": pose_mm(pl.sim.ManutecR3(seed=1000 * (seed + 1) + 500 + k), q, q)}
+        for label in MAIN:
+            row[label] = ff_pose_mm(pl.sim.ManutecR3(seed=1000 * (seed + 1) + 500 + k), q, ffs[label])
+        rows[(name, speed)] = row
+    if show:
+        print("\nthe paper's paths (Table 1: hor. circle, gripper downside, 375 mm/s; Table 2), mean pose error mm")
+        print(f"  {'path':<52} {'mm/s':>5} {'without':>8} {'eq. (4)':>8} {'ours':>8} {'paper':>7}")
+        for (name, speed), row in rows.items():
+            paper = PAPER_TABLE2[(name, speed)]
+            mark = "" if row[MAIN[1]] <= paper else "  (above the paper)"
+            goal = "  (Table 1's goal <= 0.06)" if (name, speed) == (ex.TABLE1_PATH, 375) else ""
+            print(f"  {name[:52]:<52} {speed:5d} {row['without']:8.3f} {row[MAIN[0]]:8.4f} {row[MAIN[1]]:8.4f} {paper:7.3f}{mark}{goal}")
+    return rows
 
 
 def run_stream(ff) -> None:
@@ -470,14 +481,87 @@ def run_stream(ff) -> None:
     )
 
 
+def _seeds(text: str) -> list[int]:
+    """``"0-9"`` or ``"0,3,5"`` -> the seeds."""
+    out: list[int] = []
+    for part in text.split(","):
+        lo, _, hi = part.partition("-")
+        out += list(range(int(lo), int(hi) + 1)) if hi else [int(lo)]
+    return out
+
+
+def run_seeds(seeds: list[int], iterations: int, quick: bool, parts: set) -> None:
+    """Every part on each seed (robot noise, excitation, plant noise); print mean and worst."""
+    suites, papers, plants = [], [], []
+    for seed in seeds:
+        t0 = time.perf_counter()
+        if parts & {"r3", "paper"}:
+            trained = train(seed, iterations)
+            ffs = fit_all(trained)
+            if "r3" in parts:
+                suites.append(run_suite(trained, ffs, seed, iterations, quick))
+            if "paper" in parts:
+                papers.append(run_paper(trained, ffs, seed, show=False))
+        if "plant" in parts:
+            plants.append(run_plant(seed, iterations, show=False))
+        print(f"  seed {seed} done ({time.perf_counter() - t0:.0f} s)", flush=True)
+    n = len(seeds)
+    if suites:
+        print(f"\nover {n} seeds ({seeds[0]}-{seeds[-1]}): mean Cartesian pose error mm, mean / worst over the seeds, and the smallest factor")
+        heads = ("without", "eq. (4)", "ours", "learning")
+        print(f"  {'set':<10} {'path':<54} " + " ".join(f"{h:>22}" for h in heads) + "  goal on every seed")
+        for name, (group, _) in suites[0].items():
+            rows = [r[name][1] for r in suites]
+            cells = [f"{np.mean([r['without'] for r in rows]):8.3f} {max(r['without'] for r in rows):7.3f}      "]
+            for c in (*MAIN, "learning"):
+                errs = np.array([r[c] for r in rows])
+                factor = min(r["without"] / r[c] for r in rows)
+                cells.append(f"{errs.mean():7.4f} {errs.max():7.4f} {factor:5.0f}x")
+            ours = [r[MAIN[1]] for r in rows]
+            met = all(r["without"] / r[MAIN[1]] >= 100 and r[MAIN[1]] <= 0.15 for r in rows)
+            print(f"  {group:<10} {name:<54} " + " ".join(cells) + f"  {'yes' if met else 'no'} ({sum(o > 0.15 for o in ours)} seeds > 0.15 mm)")
+        print(f"\nablation over {n} seeds: mean of the set's mean, worst path on any seed (mm), smallest factor")
+        print(f"  {'feedforward':<36} {'test mean':>9} {'worst':>7} {'min x':>6}   {'valid. mean':>11} {'worst':>7} {'min x':>6}")
+        for label in (*METHODS, "learning"):
+            cells = []
+            for group in ("test", "validation"):
+                rows = [row for r in suites for g, row in r.values() if g == group]
+                means = [np.mean([row[label] for g, row in r.values() if g == group]) for r in suites]
+                cells.append(f"{np.mean(means):9.4f} {max(row[label] for row in rows):7.4f} {min(row['without'] / row[label] for row in rows):6.0f}")
+            print(f"  {label:<36} {cells[0]}   {'':>2}{cells[1]}")
+    if papers:
+        print(f"\nthe paper's paths over {n} seeds, mean pose error mm: mean / worst, and on how many seeds ours is above the paper")
+        print(f"  {'path':<52} {'mm/s':>5} {'eq. (4)':>16} {'ours':>16} {'paper':>7} {'above':>6}")
+        for key, paper in PAPER_TABLE2.items():
+            cells = []
+            for c in MAIN:
+                errs = np.array([p[key][c] for p in papers])
+                cells.append(f"{errs.mean():7.4f} {errs.max():7.4f} ")
+            above = sum(p[key][MAIN[1]] > paper for p in papers)
+            print(f"  {key[0][:52]:<52} {key[1]:5d} {cells[0]:>16} {cells[1]:>16} {paper:7.3f} {above:6d}")
+    if plants:
+        for case in PLANTS:
+            print(f"\nlinear plant '{case.name}' over {n} seeds: factor over without, mean / smallest")
+            labels = list(plants[0][case.name])
+            print(f"  {'set':<10} {'Hz':>4} " + " ".join(f"{label[:20]:>21}" for label in labels))
+            for key in plants[0][case.name][MAIN[0]]:
+                cells = [f"{np.mean([p[case.name][lab][key] for p in plants]):9.0f} / {min(p[case.name][lab][key] for p in plants):7.0f}" for lab in labels]
+                print(f"  {key[0]:<10} {key[1]:4.1f} " + " ".join(f"{c:>21}" for c in cells))
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="5 learning iterations, the first half of each set")
     parser.add_argument("--seed", type=int, default=0, help="seed of the robot's noise and of the identification excitation")
     parser.add_argument("--only", default="paths,plant,r3,paper", help="comma-separated parts among paths, plant, r3, paper")
+    parser.add_argument("--seeds", help="e.g. 0-9: run every part on each seed and print the mean and the worst (instead of --seed)")
     args = parser.parse_args(argv)
     parts = set(args.only.split(","))
     t0 = time.perf_counter()
+    if args.seeds:
+        run_seeds(_seeds(args.seeds), 5 if args.quick else 20, args.quick, parts)
+        print(f"\n({time.perf_counter() - t0:.0f} s)")
+        return 0
     robot = pl.sim.ManutecR3(seed=args.seed)
     if "paths" in parts:
         print_paths(robot)
