@@ -1,6 +1,6 @@
 """How well the feedforward trained on ONE path corrects paths it never saw: prints, asserts nothing.
 
-    PYTHONPATH=src python benchmarks/bench_generalization.py [--quick] [--seed 0] [--only paths,plant,r3,paper]
+    PYTHONPATH=src python benchmarks/bench_generalization.py [--quick] [--seed 0 | --seeds 0-9] [--only paths,plant,r3,paper]
 
 As the paper (sect. 3) and ``pathlearn demo``: on the simulated Manutec r3 (15 kg, ``--seed``)
 the model of eq. (1) is identified at 16 ms from ``pl.training_motion`` executed, the commands of
@@ -11,17 +11,24 @@ and acceleration limit (the table ``paths`` says how much of each it uses):
 
 - the TEST set: the figures the goal is judged on (shapes, speeds 100-600 mm/s, workspace
   regions, a moving wrist, payloads of 5 and 25 kg on a robot trained with 15 kg);
-- the VALIDATION set: other paths, the only ones any choice of ours (taps, priors, terms) looked at.
+- the VALIDATION set: other paths, the only ones any choice of ours (taps, priors, terms) looked at
+  (round 2 added a slow circle, a slow line and a circle with a tilting tool: round 1's set had
+  no slow path, and no path moving joint 4, which the training path never moves).
 
 For each path it prints the mean Cartesian pose error (encoders, mm; the paper's criterion) and
 the factor over "without" of: the plain path ("without"), eq. (4) as the paper
-(``pl.Feedforward(n_w=7)``), ours (``pl.Feedforward(n_w=7, prior="model", n_r=11)``: the model's
-preview inverse as the prior mean and the reversal taps, their settings chosen on the validation
-set), and learning that path itself (``learn_path``, 20 iterations). The ablation table shows what
-each part of "ours" adds, on both sets, and one thing tried that did not earn its place (the
-learning runs and the excitation run as further training pairs). ``plant``: a six-joint linear plant with dead times, trained on a path at one
-frequency and tested at others. ``paper``: Table 1's circle and the rows of Table 2, eq. (4) and
-ours against the paper's figures. ``--quick``: 5 learning iterations and the first half of each set.
+(``pl.Feedforward(n_w=7)``), ours (``pl.Feedforward(n_w=7, prior="model", n_r=11)`` fitted with
+``prior_runs=`` the excitation run: the model's preview inverse as the prior mean, transient
+reversal taps, and for the joints the training path never moves the filter fitted to the
+excitation run; every setting chosen on the validation set), and learning that path itself
+(``learn_path``, 20 iterations). The ablation table shows what each part of "ours" adds, on both
+sets, and what did not earn its place (round 1's free "level" reversal taps; the learning runs
+and the excitation run as further training pairs for every joint). ``plant``: six-joint linear
+plants with dead times, trained on a path at one frequency and tested at others: round 1's, and a
+lightly damped one with longer dead times on which eq. (4) gains only about 15x, as the issue's.
+``paper``: Table 1's circle and the rows of Table 2, eq. (4) and ours against the paper's figures.
+``--seeds 0-9``: every part on each seed, mean and worst printed. ``--quick``: 5 learning
+iterations and the first half of each set.
 """
 
 from __future__ import annotations

@@ -16,15 +16,19 @@ forces are held at their last values.
 Beyond the paper (opt-in, the defaults are the paper's eq. 4): ``prior="model"`` centres the prior
 of ``r_w`` on the identified model's preview inverse (:func:`preview_inverse`) instead of zero, so
 that what one training path leaves undetermined (a joint it never moves, frequencies it never
-excites) comes from the model; ``n_r > 0`` adds per joint the *reversal* taps
+excites) comes from the model; ``fit(..., prior_runs=run)`` gives the joints that no training path
+moves the coefficients fitted to executed runs instead (the identification run moves every
+joint); ``n_r > 0`` adds per joint the *reversal* taps
 
 .. math:: \\sum_{i=1}^{n_r} r_{ri}\\,\\overline{\\tanh(v(k + s\\,(n_t + 3 - i)) / v_r)}
 
 on the planned joint speed ``v`` (central differences of ``w``, the path held at both ends),
 each averaged over ``2 s + 1`` command samples centred on its tap: the friction that changes sign
 when a joint reverses, the residual eq. (4) leaves on the simulated r3 (see
-``benchmarks/bench_generalization.py``). They are stored and run as taps on every command sample,
-``r_r_`` at ``reversal_offsets_``.
+``benchmarks/bench_generalization.py``). By default (``reversal="transient"``) their coefficients
+sum to zero: while a joint keeps its direction every tap sees the same sign and they add nothing,
+and a reversal's correction ends once the reversal is older than the oldest tap. They are stored
+and run as taps on every command sample, ``r_r_`` at ``reversal_offsets_``.
 """
 
 from __future__ import annotations
