@@ -331,7 +331,8 @@ def print_suite(results: dict) -> None:
     print(f"  {'set':<10} {'path':<54} " + " ".join(f"{h:>16}" for h in heads))
     for name, (group, row) in results.items():
         cells = [f"{row['without']:8.3f}        "] + [f"{row[c]:8.4f} ({row['without'] / row[c]:5.0f}x)" for c in cols[1:]]
-        print(f"  {group:<10} {name:<54} " + " ".join(cells))
+        goal = "" if row["without"] / row[MAIN[1]] >= 100 and row[MAIN[1]] <= 0.15 else "  (ours misses >= 100x and <= 0.15 mm)"
+        print(f"  {group:<10} {name:<54} " + " ".join(cells) + goal)
 
 
 def print_ablation(results: dict) -> None:
@@ -526,7 +527,11 @@ def run_seeds(seeds: list[int], iterations: int, quick: bool, parts: set) -> Non
                 cells.append(f"{errs.mean():7.4f} {errs.max():7.4f} {factor:5.0f}x")
             ours = [r[MAIN[1]] for r in rows]
             met = all(r["without"] / r[MAIN[1]] >= 100 and r[MAIN[1]] <= 0.15 for r in rows)
-            print(f"  {group:<10} {name:<54} " + " ".join(cells) + f"  {'yes' if met else 'no'} ({sum(o > 0.15 for o in ours)} seeds > 0.15 mm)")
+            worse = max(r[MAIN[1]] / r[MAIN[0]] for r in rows)
+            print(
+                f"  {group:<10} {name:<54} " + " ".join(cells) + f"  {'yes' if met else 'no'} ({sum(o > 0.15 for o in ours)} seeds > 0.15 mm)"
+                f"; ours / eq. (4) at most {worse:.2f}"
+            )
         print(f"\nablation over {n} seeds: mean of the set's mean, worst path on any seed (mm), smallest factor")
         print(f"  {'feedforward':<36} {'test mean':>9} {'worst':>7} {'min x':>6}   {'valid. mean':>11} {'worst':>7} {'min x':>6}")
         for label in (*METHODS, "learning"):
@@ -545,7 +550,10 @@ def run_seeds(seeds: list[int], iterations: int, quick: bool, parts: set) -> Non
                 errs = np.array([p[key][c] for p in papers])
                 cells.append(f"{errs.mean():7.4f} {errs.max():7.4f} ")
             above = sum(p[key][MAIN[1]] > paper for p in papers)
-            print(f"  {key[0][:52]:<52} {key[1]:5d} {cells[0]:>16} {cells[1]:>16} {paper:7.3f} {above:6d}")
+            worse = max(p[key][MAIN[1]] / p[key][MAIN[0]] for p in papers)
+            print(f"  {key[0][:52]:<52} {key[1]:5d} {cells[0]:>16} {cells[1]:>16} {paper:7.3f} {above:6d}  ours / eq. (4) at most {worse:.2f}")
+        t1 = [p[(ex.TABLE1_PATH, 375)][MAIN[1]] for p in papers]
+        print(f"  Table 1's feedforward (ours): {np.mean(t1):.4f} mm mean, {max(t1):.4f} worst; goal <= 0.06 on {sum(t <= 0.06 for t in t1)} of {n} seeds")
     if plants:
         for case in PLANTS:
             print(f"\nlinear plant '{case.name}' over {n} seeds: factor over without, mean / smallest")
