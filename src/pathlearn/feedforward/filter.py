@@ -16,15 +16,19 @@ forces are held at their last values.
 Beyond the paper (opt-in, the defaults are the paper's eq. 4): ``prior="model"`` centres the prior
 of ``r_w`` on the identified model's preview inverse (:func:`preview_inverse`) instead of zero, so
 that what one training path leaves undetermined (a joint it never moves, frequencies it never
-excites) comes from the model; ``n_r > 0`` adds per joint the *reversal* taps
+excites) comes from the model; ``fit(..., prior_runs=run)`` gives the joints that no training path
+moves the coefficients fitted to executed runs instead (the identification run moves every
+joint); ``n_r > 0`` adds per joint the *reversal* taps
 
 .. math:: \\sum_{i=1}^{n_r} r_{ri}\\,\\overline{\\tanh(v(k + s\\,(n_t + 3 - i)) / v_r)}
 
 on the planned joint speed ``v`` (central differences of ``w``, the path held at both ends),
 each averaged over ``2 s + 1`` command samples centred on its tap: the friction that changes sign
 when a joint reverses, the residual eq. (4) leaves on the simulated r3 (see
-``benchmarks/bench_generalization.py``). They are stored and run as taps on every command sample,
-``r_r_`` at ``reversal_offsets_``.
+``benchmarks/bench_generalization.py``). By default (``reversal="transient"``) their coefficients
+sum to zero: while a joint keeps its direction every tap sees the same sign and they add nothing,
+and a reversal's correction ends once the reversal is older than the oldest tap. They are stored
+and run as taps on every command sample, ``r_r_`` at ``reversal_offsets_``.
 """
 
 from __future__ import annotations
@@ -37,18 +41,21 @@ from numba import njit
 
 from .. import _npzfile
 from .._validation import as_count, as_positive, as_signal, as_table, as_vector, check_dt, check_period, readonly
-from ..errors import NotFittedError, ShapeError
+from ..errors import NotFittedError, PeriodError, ShapeError
 from ..estimation import estimate
 from ..identification import JointModels
 from ..interfaces import TimeSeries
 
-__all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION", "PRIORS", "preview_inverse"]
+__all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION", "PRIORS", "REVERSALS", "preview_inverse"]
 
 #: Version of the saved layout; :meth:`Feedforward.load` reads this one, version 2 (no reversal
 #: taps) and version 1 (eq. 4 only).
 FORMAT_VERSION = 3
 #: What the prior of the position coefficients is centred on: zero (the paper) or the model's preview inverse.
 PRIORS = ("zero", "model")
+#: How the reversal taps are fitted: their coefficients summing to zero (a correction that dies out
+#: once the reversal has left the window) or free (a ``sign(v)`` offset that stays; round 1).
+REVERSALS = ("transient", "level")
 #: Model samples the reversal taps reach beyond the dead time (the newest is ``n_t + _REVERSAL_LEAD``).
 _REVERSAL_LEAD = 2
 #: Hz, bandwidth of the path spectrum the preview inverse is designed for (see preview_inverse).
@@ -59,6 +66,8 @@ _RIDGE = 1e-8
 _N_FREQ = 2048
 #: Random-walk memory of the filter parameters, in multiples of the number of equations.
 _MEMORY = 100.0
+#: rad, a joint whose position range on every path is below this is "at rest" (see fit's prior_runs).
+_AT_REST = 1e-3
 #: Force regressors whose largest magnitude is below this fraction of the largest force are zero
 #: to rounding (e.g. the contact torque on an axis through the contact point): their taps stay 0.
 _NEGLIGIBLE_FORCE = 1e-12
@@ -455,9 +464,17 @@ class Feedforward:
         Number of reversal taps per joint (default 0: none, the paper). 11 (with ``prior="model"``)
         is what ``benchmarks/bench_generalization.py`` chose on its validation paths.
     reversal_speed : float rad/s
-        ``v_r`` of the reversal taps: planned joint speeds well below it count as a reversal.
+        ``v_r`` of the reversal taps: planned joint speeds well below it count as a reversal
+        (default 0.002, chosen on the validation paths; round 1 used 0.005).
     reversal_prior_std : float rad
         Prior standard deviation of each reversal coefficient (around zero).
+    reversal : ``"transient"`` (default) or ``"level"``
+        How the reversal taps are fitted. ``"transient"``: their coefficients sum to zero, so a
+        joint that keeps its direction gets no reversal correction and the correction of a
+        reversal dies out once it is older than the taps reach (a PI speed loop integrates a
+        steady friction away). ``"level"`` (round 1): free coefficients, whose sum stays as an
+        offset ``sum(r_r) sign(v)`` at every speed; on paths slower than the training path that
+        offset made ours worse than eq. (4) (``benchmarks/bench_generalization.py``).
 
     Attributes (after :meth:`fit`)
     ------------------------------
@@ -481,8 +498,9 @@ class Feedforward:
         force_prior_std: float = 1e-4,
         prior: str = "zero",
         n_r: int = 0,
-        reversal_speed: float = 0.005,
+        reversal_speed: float = 0.002,
         reversal_prior_std: float = 1e-3,
+        reversal: str = "transient",
     ):
         self.n_w = n_w
         self.n_f = n_f
@@ -492,6 +510,7 @@ class Feedforward:
         self.n_r = n_r
         self.reversal_speed = reversal_speed
         self.reversal_prior_std = reversal_prior_std
+        self.reversal = reversal
 
     @classmethod
     def from_coefficients(
@@ -506,10 +525,11 @@ class Feedforward:
         prior_std: float = 1.0,
         force_prior_std: float = 1e-4,
         r_r=None,
-        reversal_speed: float = 0.005,
+        reversal_speed: float = 0.002,
         r_prior=None,
         prior: str = "zero",
         reversal_prior_std: float = 1e-3,
+        reversal: str = "transient",
     ) -> Feedforward:
         """A fitted filter from known coefficients (e.g. ported from elsewhere or written by hand).
 
@@ -526,6 +546,8 @@ class Feedforward:
         reversal_speed : float rad/s, ``v_r`` of the reversal taps
         r_prior : (n_joints, n_w) rad/rad, optional, the prior mean the coefficients were fitted
             around (default zeros)
+        prior, reversal_prior_std, reversal : the hyper-parameters the coefficients were fitted
+            with (recorded, not used: the commands depend only on the coefficients)
         """
         r = as_table("r", r, rows="joint", columns="tap", n_columns="n_w")
         if r.shape[1] == 0:
@@ -554,6 +576,7 @@ class Feedforward:
             n_r=n_r,
             reversal_speed=reversal_speed,
             reversal_prior_std=reversal_prior_std,
+            reversal=reversal,
         )
         ff._set_learned(r, r_f, n_t, stride, command_dt, np.zeros(n) if noise_std is None else noise_std, r_r=r_r, r_prior=r_prior)
         return ff
@@ -565,6 +588,8 @@ class Feedforward:
             raise ShapeError(f"n_t: expected {n} dead times (one per row of r), got {len(n_t)}")
         if self.prior not in PRIORS:
             raise ValueError(f"prior: expected one of {PRIORS}, got {self.prior!r}")
+        if self.reversal not in REVERSALS:
+            raise ValueError(f"reversal: expected one of {REVERSALS}, got {self.reversal!r}")
         self.r_ = readonly(as_table("r", r, rows="joint", columns="tap"))
         self.r_f_ = readonly(as_table("r_f", r_f, rows="joint", columns="tap"))
         self.r_r_ = readonly(np.zeros((n, 0)) if r_r is None else as_table("r_r", r_r, rows="joint", columns="tap"))
@@ -612,7 +637,7 @@ class Feedforward:
         scale = 1.0 / (2.0 * self.command_dt_ * float(self.reversal_speed)) if self.r_r_.shape[1] else 0.0
         return self.r_r_, self.reversal_offsets_, scale
 
-    def fit(self, w, u_new, *, model: JointModels, forces=None, current=None) -> Feedforward:
+    def fit(self, w, u_new, *, model: JointModels, forces=None, current=None, prior_runs=None) -> Feedforward:
         """Estimate ``r_w`` (and ``r_f``) per joint from desired paths and the commands learned for them.
 
         Parameters
@@ -628,12 +653,21 @@ class Feedforward:
             (:func:`pathlearn.contact.predicted_joint_forces`).
         current : like ``w``, N m, optional
             The current forces ``f(k)`` of eq. (5); default ``forces`` (the prediction).
+        prior_runs : Run or list of Run, optional
+            Executed runs (e.g. the identification run of :func:`pathlearn.training_motion`, which
+            moves every joint) for the joints that no path moves (by less than 1 mrad): their
+            coefficients (position and reversal taps) are fitted to the runs' pairs
+            (``run.measured``, ``run.command``), the commands that made the robot follow what was
+            measured, around the prior, instead of being the prior alone. Joints the paths move
+            are fitted as without. At ``model.command_dt``; not with force taps (the runs carry
+            no forces).
 
         Returns
         -------
         self
 
-        Joints that do not move in any path get ``r_w = 0`` (commands equal to the path); force
+        Joints that do not move in any path (and, with ``prior_runs``, in any run) get the prior
+        mean: ``r_w = 0`` with ``prior="zero"`` (commands equal to the path); force
         regressors that vanish (to rounding) on a joint leave its ``r_f`` at 0, so zero forces
         give exactly the coefficients of eq. (4).
         """
@@ -646,6 +680,12 @@ class Feedforward:
         n_r = as_count("n_r", self.n_r)
         reversal_speed = as_positive("reversal_speed", self.reversal_speed)
         reversal_prior_std = as_positive("reversal_prior_std", self.reversal_prior_std)
+        if self.reversal not in REVERSALS:
+            raise ValueError(f"reversal: expected one of {REVERSALS}, got {self.reversal!r}")
+        transient = self.reversal == "transient"
+        if transient and n_r == 1:
+            raise ValueError("n_r: the transient reversal taps need n_r >= 2 (their coefficients sum to zero), got 1")
+        n_rev = n_r - 1 if transient and n_r else n_r  # free reversal coefficients
         if not isinstance(model, JointModels):
             raise TypeError(f"model: expected JointModels, got {type(model).__name__}")
         ws, us = _as_paths(w), _as_paths(u_new)
@@ -664,33 +704,75 @@ class Feedforward:
         offsets = self._offsets(model.n_t, model.stride, max(n_w, n_f))
         scale = max((float(np.abs(f).max()) for f in fs), default=0.0)
         prior_var = np.concatenate([np.full(n_w, prior_std**2), np.full(n_f, force_prior_std**2)])
-        r0 = preview_inverse(model, n_w) if self.prior == "model" else np.zeros((n, n_w))
         taps = _reversal_offsets(model.n_t, model.stride, n_r)[0]
         rscale = 1.0 / (2.0 * model.command_dt * reversal_speed)
-        r, r_f, noise = np.empty((n, n_w)), np.zeros((n, n_f)), np.empty(n)
-        r_r = np.zeros((n, model.stride * (n_r + 1) + 1 if n_r else 0))
-        for j in range(n):
-            phi = np.concatenate([_regressors(x[:, j], x[:, j], offsets[j, :n_w]) for x in ws])
-            if n_f:
-                phi_f = np.concatenate([_regressors(f[:, j], c[:, j], offsets[j, :n_f]) for f, c in zip(fs, cs)])
-                informative = np.abs(phi_f).max(axis=0) > _NEGLIGIBLE_FORCE * scale
-                phi = np.hstack([phi, phi_f[:, informative]])
-                keep = np.concatenate([np.ones(n_w, dtype=bool), informative])
-            else:
-                keep = np.ones(n_w, dtype=bool)
-            variances = prior_var[keep]
-            if n_r:
-                phi = np.hstack([phi, np.concatenate([_reversal_regressors(x[:, j], taps[j], model.stride, rscale) for x in ws])])
-                variances = np.concatenate([variances, np.full(n_r, reversal_prior_std**2)])
-            # the prior is centred on r0: estimate the difference from it
-            target = np.concatenate([y[:, j] - x[:, j] for x, y in zip(ws, us)]) - phi[:, :n_w] @ r0[j]
-            theta, noise[j] = estimate(phi, target, prior_var=variances, memory=np.full(phi.shape[1], _MEMORY * target.size))
-            r[j] = r0[j] + theta[:n_w]
-            r_f[j, keep[n_w:]] = theta[n_w : phi.shape[1] - n_r]
-            if n_r:
-                r_r[j] = _dense_reversal(theta[phi.shape[1] - n_r :], model.stride)
+
+        def solve(ws, us, fs, cs, r0, c0):
+            """Per joint, ``r_w`` around ``r0``, ``r_f`` around 0 and the reversal taps ``c``
+            (n_joints, n_r) around ``c0`` fitted to the pairs ``(ws, us)``; and the noise."""
+            r, r_f, c, noise = np.empty((n, n_w)), np.zeros((n, n_f)), np.zeros((n, n_r)), np.empty(n)
+            for j in range(n):
+                phi = np.concatenate([_regressors(x[:, j], x[:, j], offsets[j, :n_w]) for x in ws])
+                if n_f:
+                    phi_f = np.concatenate([_regressors(f[:, j], g[:, j], offsets[j, :n_f]) for f, g in zip(fs, cs)])
+                    informative = np.abs(phi_f).max(axis=0) > _NEGLIGIBLE_FORCE * scale
+                    phi = np.hstack([phi, phi_f[:, informative]])
+                    keep = np.concatenate([np.ones(n_w, dtype=bool), informative])
+                else:
+                    keep = np.ones(n_w, dtype=bool)
+                variances = prior_var[keep]
+                centre = r0[j]
+                if n_r:
+                    rev = np.concatenate([_reversal_regressors(x[:, j], taps[j], model.stride, rscale) for x in ws])
+                    if transient:  # c_nr = -(c_1 + ... + c_nr-1): regressors relative to the oldest tap
+                        rev = rev[:, :-1] - rev[:, -1:]
+                    phi = np.hstack([phi, rev])
+                    variances = np.concatenate([variances, np.full(n_rev, reversal_prior_std**2)])
+                # the prior is centred on (r0, c0): estimate the difference from it
+                target = np.concatenate([y[:, j] - x[:, j] for x, y in zip(ws, us)]) - phi[:, :n_w] @ centre
+                if n_r:
+                    target -= rev @ c0[j, :n_rev]
+                theta, noise[j] = estimate(phi, target, prior_var=variances, memory=np.full(phi.shape[1], _MEMORY * target.size))
+                r[j] = centre + theta[:n_w]
+                r_f[j, keep[n_w:]] = theta[n_w : phi.shape[1] - n_rev]
+                if n_r:
+                    free = c0[j, :n_rev] + theta[phi.shape[1] - n_rev :]
+                    c[j] = np.append(free, -free.sum()) if transient else free
+            return r, r_f, c, noise
+
+        r0 = preview_inverse(model, n_w) if self.prior == "model" else np.zeros((n, n_w))
+        c0 = np.zeros((n, n_r))
+        if prior_runs is not None:  # the runs' fit is the prior of the joints the paths leave at rest
+            pw, pu = self._prior_pairs(prior_runs, model)
+            rest = np.all([np.ptp(x, axis=0) < _AT_REST for x in ws], axis=0)
+            r_runs, _, c_runs, _ = solve(pw, pu, [], [], r0, c0)
+            r0, c0 = np.where(rest[:, None], r_runs, r0), np.where(rest[:, None], c_runs, c0)
+        r, r_f, c, noise = solve(ws, us, fs, cs, r0, c0)
+        r_r = np.array([_dense_reversal(row, model.stride) for row in c]) if n_r else np.zeros((n, 0))
         self._set_learned(r, r_f, model.n_t, model.stride, model.command_dt, noise, r_r=r_r, r_prior=r0)
         return self
+
+    def _prior_pairs(self, prior_runs, model) -> tuple[list, list]:
+        """Validated (measured, command) pairs of ``prior_runs``."""
+        if self.n_f:
+            raise ValueError(f"prior_runs: not with force taps (n_f = {self.n_f}): the runs carry no forces")
+        runs = _as_paths(prior_runs)
+        if not runs:
+            raise ValueError("prior_runs: expected a Run or a non-empty list of Runs, got an empty list")
+        ws, us = [], []
+        for p, run in enumerate(runs):
+            name = f"prior_runs[{p}]" if len(runs) > 1 else "prior_runs"
+            if not (hasattr(run, "measured") and hasattr(run, "command") and hasattr(run, "dt")):
+                raise TypeError(f"{name}: expected a Run (measured, command, dt), got {type(run).__name__}")
+            if abs(float(run.dt) - model.command_dt) > 1e-9 * model.command_dt:
+                raise PeriodError(f"{name}: the run's dt {float(run.dt)} s differs from model.command_dt {model.command_dt} s")
+            x = as_signal(f"{name}.measured", np.asarray(run.measured), n_joints=model.n_joints, min_samples=2)
+            y = as_signal(f"{name}.command", np.asarray(run.command), n_joints=model.n_joints)
+            if x.shape != y.shape:
+                raise ShapeError(f"{name}.command: expected shape {x.shape} like {name}.measured, got {y.shape}")
+            ws.append(x)
+            us.append(y)
+        return ws, us
 
     @staticmethod
     def _path_forces(n_f: int, ws: list, forces, current, *, one_path: bool = False) -> tuple[list, list]:
@@ -768,6 +850,7 @@ class Feedforward:
             "n_r": self.n_r,
             "reversal_speed": float(self.reversal_speed),
             "reversal_prior_std": float(self.reversal_prior_std),
+            "reversal": self.reversal,
         }
         arrays = {"r": self.r_, "r_f": self.r_f_, "noise_std": self.noise_std_, "r_r": self.r_r_, "r_prior": self.r_prior_}
         return _npzfile.write(path, meta, arrays)
@@ -797,4 +880,5 @@ class Feedforward:
                 r_prior=data.get("r_prior"),
                 prior=meta.get("prior", "zero"),
                 reversal_prior_std=meta.get("reversal_prior_std", 1e-3),
+                reversal=meta.get("reversal", "level"),  # round 1's version-3 files: free taps
             )
