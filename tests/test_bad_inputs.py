@@ -165,6 +165,10 @@ def write_cli_files(folder: Path) -> None:
     (folder / "robot.toml").write_text(sim.format(0.008))
     (folder / "fast.toml").write_text(sim.format(0.004))
     (folder / "bad.toml").write_text(sim.format(-1))
+    (folder / "huge_dt.toml").write_text(sim.format(1e308))
+    r3_limits = pl.sim.ManutecR3().limits
+    rsi_limits = "".join(f"{key} = {getattr(r3_limits, key).tolist()}\n" for key in ("position_min", "position_max", "speed", "acceleration"))
+    (folder / "huge_dt_rsi.toml").write_text(f'[robot]\nname = "kr"\njoints = 6\ndt = 1e308\nunits = "rad"\n[limits]\n{rsi_limits}[connection]\nkind = "rsi"\n')
     t = np.arange(N) * 0.008
     q = pl.kinematics.MANUTEC_R3_HOME + 0.02 * np.outer(1 - np.cos(2 * np.pi * np.arange(N) / (N - 1)), np.ones(6))  # rest to rest
     commands = ["time", *(f"command_{i}" for i in range(1, 7))]
@@ -382,6 +386,20 @@ CASES = [
         "amplitude: joint 1: an excitation of 1 rad leaves the robot's limits; at most about 0.0144 rad fits",
     ),
     ("motion huge", lambda: call(pl.training_motion, plant(), n_samples=10**9), ValueError, "n_samples: would need"),
+    ("motion period huge", lambda: call(pl.training_motion, plant(), period=1e308), ValueError, "period: expected .* at most 1e\\+07 times it, got 1e\\+308 s"),
+    (
+        "identify period huge",
+        lambda: call(pl.identify, excitation(), excitation(), dt=0.008, period=1e308),
+        ValueError,
+        "period: expected .* at most 1e\\+07 times it",
+    ),
+    (
+        "r3 dt huge",
+        lambda: call(pl.sim.ManutecR3Parameters, dt=1e308),
+        ValueError,
+        "dt: expected a positive whole multiple of the servo period 0.001 s, at most",
+    ),
+    ("egm dt huge", lambda: call(pl.robots.AbbEgm, dt=1e308, limits=r3().limits), ValueError, "dt: expected a controller cycle of at most 1 s, got 1e\\+308 s"),
     ("identify dt string", lambda: call(pl.identify, excitation(), excitation(), dt="0.008"), ValueError, "dt: expected a real number, got '0.008'"),
     ("identify no dt", lambda: call(pl.identify, excitation(), excitation()), ValueError, "dt: expected the sample period"),
     ("identify lengths", lambda: call(pl.identify, excitation(), excitation()[:-1], dt=0.008), E, "y: expected 400 samples like u, got 399"),
@@ -580,6 +598,24 @@ CASES = [
         "--samples: expected an integer >= 8, got 3",
     ),
     (
+        "cli excitation period huge",
+        lambda: cli("excitation", "--robot", f("robot.toml"), "-o", f("m.csv"), "--period", "1e308"),
+        CliError,
+        "--period: expected a positive integer multiple of the robot period 0.008 s, at most",
+    ),
+    (
+        "cli excitation robot dt huge",
+        lambda: cli("excitation", "--robot", f("huge_dt.toml"), "-o", f("m.csv")),
+        CliError,
+        named("huge_dt.toml") + r"\[robot\]\.dt: kind = 'sim': expected a positive whole multiple of the servo period",
+    ),
+    (
+        "cli execute rsi dt huge",
+        lambda: cli("execute", f("motion.csv"), "--robot", f("huge_dt_rsi.toml"), "-o", f("log_out.csv")),
+        CliError,
+        named("huge_dt_rsi.toml") + r"\[robot\]\.dt: expected a controller cycle of at most 1 s",
+    ),
+    (
         "cli execute missing",
         lambda: cli("execute", f("none.csv"), "--robot", f("robot.toml"), "-o", f("log_out.csv")),
         CliError,
@@ -656,6 +692,7 @@ CASES = [
         CliError,
         named("log.csv") + r"u: too few samples .*\(--max-n-t, --max-n-g\)",
     ),
+    ("cli identify period huge", lambda: cli("identify", f("log.csv"), "-o", f("m.npz"), "--period", "1e308"), CliError, "--period: expected .* at most"),
     ("cli identify n_g", lambda: cli("identify", f("log.csv"), "-o", f("m.npz"), "--n-g", "0"), CliError, "--n-g: expected an integer >= 1, got 0"),
     ("cli identify n_t", lambda: cli("identify", f("log.csv"), "-o", f("m.npz"), "--n-t", "-2"), CliError, "--n-t: expected an integer >= 0, got -2"),
     ("cli identify n_g text", lambda: cli("identify", f("log.csv"), "-o", f("m.npz"), "--n-g", "five"), CliError, "--n-g: invalid int value: 'five'"),

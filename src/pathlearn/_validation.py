@@ -240,7 +240,10 @@ def as_stride(name: str, period, dt: float, *, rtol: float = 1e-9) -> int:
     if period is None:
         return 1
     period = as_positive(name, period)
-    stride = round(period / dt)
+    ratio = period / dt
+    if not ratio <= MAX_SAMPLES:  # also inf: round() would overflow
+        raise ValueError(f"{name}: expected a positive integer multiple of dt = {dt} s, at most {MAX_SAMPLES:.0e} times it, got {period} s")
+    stride = round(ratio)
     if stride < 1 or abs(stride * dt - period) > rtol * period:
         raise ValueError(f"{name}: expected a positive integer multiple of dt = {dt} s, got {period} s")
     return int(stride)

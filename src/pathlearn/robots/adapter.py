@@ -50,6 +50,8 @@ APPROACH_SHARE = 0.5
 MAX_HOLD = 50
 #: Longest silence (s) a session may be given before the controller counts as gone.
 MAX_TIMEOUT = 1.0
+#: s: the longest controller cycle an adapter takes (RSI runs every 4 or 12 ms, EGM every few ms).
+MAX_DT = 1.0
 #: s the adapter's process may take to start (spawn an interpreter, import, bind).
 _START_TIMEOUT = 60.0
 
@@ -233,6 +235,8 @@ class ControllerAdapter(abc.ABC):
             raise TypeError(f"host: expected an address as a str, got {type(host).__name__}")
         self.host = host
         self.dt = check_dt("dt", dt)
+        if self.dt > MAX_DT:
+            raise ValueError(f"dt: expected a controller cycle of at most {MAX_DT:g} s, got {dt} s")
         self.limits = limits
         self.n_joints = limits.n_joints
         self.timeout = as_positive("timeout", timeout)

@@ -120,6 +120,8 @@ from ..errors import ShapeError
 from ..kinematics.manutec_r3 import dh_from_chain
 
 _N = 6  #: joints
+#: The most servo periods a command period or dead time may span (1000 s at 1 ms; more is a unit error).
+_MAX_SERVO_PERIODS = 1_000_000
 _N_ELASTIC = 3  #: axes 1-3 have an elastic gear
 
 
@@ -321,9 +323,12 @@ def _checked(name, value, *, shape, check):
 
 def _servo_periods(name, value, servo_period, *, minimum):
     """``value / servo_period`` (both s) as an int >= ``minimum``; a clear error unless it is whole."""
-    steps = round(value / servo_period)
+    ratio = value / servo_period
+    whole = "a positive whole" if minimum else "a whole"
+    if not ratio <= _MAX_SERVO_PERIODS:  # also inf: round() would overflow
+        raise ValueError(f"{name}: expected {whole} multiple of the servo period {servo_period:g} s, at most {_MAX_SERVO_PERIODS:.0e} of them, got {value:g} s")
+    steps = round(ratio)
     if steps < minimum or abs(steps * servo_period - value) > 1e-9 * servo_period:
-        whole = "a positive whole" if minimum else "a whole"
         raise ValueError(f"{name}: expected {whole} multiple of the servo period {servo_period:g} s, got {value:g} s")
     return int(steps)
 
