@@ -844,6 +844,18 @@ CASES = [
         named("model.npz"),
     ),
     (
+        "cli apply ff a robot file",
+        lambda: cli("apply", f("path.csv"), "--ff", f("robot.toml"), "--robot", f("robot.toml"), "-o", f("c.csv")),
+        CliError,
+        named("robot.toml") + "not a readable pathlearn .npz file",
+    ),
+    (
+        "cli apply ff missing without suffix",
+        lambda: cli("apply", f("path.csv"), "--ff", f("none"), "--robot", f("robot.toml"), "-o", f("c.csv")),
+        CliError,
+        "--ff: no such file: '.*none'$",
+    ),
+    (
         "cli apply robot missing",
         lambda: cli("apply", f("path.csv"), "--ff", f("ff.npz"), "--robot", f("none.toml"), "-o", f("c.csv")),
         CliError,

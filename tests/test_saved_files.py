@@ -140,3 +140,35 @@ def test_missing_file_is_a_file_not_found_error(saved, tmp_path, kind):
 def test_good_files_still_load(saved, kind):
     load, good = saved[kind]
     load(good)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_a_name_is_read_as_given_else_with_npz_appended(saved, tmp_path, kind):
+    load, good = saved[kind]
+    stem = tmp_path / "saved"
+    (tmp_path / "saved.npz").write_bytes(good.read_bytes())
+    load(stem)  # saved.npz
+    other = tmp_path / "robot.toml"  # a file that exists is read as given: its own error names it
+    other.write_text("[robot]\n")
+    (tmp_path / "robot.toml.npz").write_bytes(good.read_bytes())
+    with pytest.raises(pl.FormatError, match=f"^{other}: not a readable pathlearn .npz file"):
+        load(other)
+    with pytest.raises(FileNotFoundError, match=f"no such file: '{tmp_path / 'none.toml'}'$"):  # the name given, not none.toml.npz
+        load(tmp_path / "none.toml")
+
+
+def test_a_failed_write_leaves_the_file_that_was_there(saved, tmp_path, monkeypatch):
+    _, good = saved["JointModels"]
+    model = pl.JointModels.load(good)
+    out = tmp_path / "model.npz"
+    out.write_bytes(b"mine")
+
+    def savez(fh, **arrays):
+        fh.write(b"half a file")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(np, "savez", savez)
+    with pytest.raises(OSError, match="No space left"):
+        model.save(out)
+    assert out.read_bytes() == b"mine"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["model.npz"]  # no temporary left

@@ -8,6 +8,8 @@ bad JSON, another format or version, missing keys, bad values) into one
 from __future__ import annotations
 
 import json
+import os
+import secrets
 import zipfile
 import zlib
 from contextlib import contextmanager
@@ -17,20 +19,41 @@ import numpy as np
 
 from .errors import FormatError
 
-__all__ = ["npz_path", "write", "read", "reading"]
+__all__ = ["existing", "npz_path", "write", "read", "reading"]
 
 
 def npz_path(path) -> Path:
-    """``path`` with ``.npz`` appended if it has another suffix."""
+    """``path`` with ``.npz`` appended if it has another suffix (the name a file is written to)."""
     path = Path(path)
     return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
 
 
+def existing(path) -> Path:
+    """The file to read for the name ``path``: ``path`` itself if it is a file (whatever its
+    suffix: a foreign file is then refused by name), else ``path`` with ``.npz`` appended if
+    that is one; ``FileNotFoundError`` naming ``path`` as given otherwise."""
+    given = Path(path)
+    for candidate in (given, npz_path(given)):
+        if candidate.is_file():
+            return candidate
+    what = "a folder, not a file" if given.is_dir() else "no such file"
+    raise FileNotFoundError(f"path: {what}: {str(given)!r}")
+
+
 def write(path, meta: dict, arrays: dict) -> Path:
-    """Write ``arrays`` and the JSON record ``meta`` to ``path`` (``.npz`` appended); returns the path."""
+    """Write ``arrays`` and the JSON record ``meta`` to ``path`` (``.npz`` appended); returns the path.
+
+    The file is written next to its final name and renamed into place, so that a failure (a
+    full disk, Ctrl-C) leaves the file that was there, or none, never a partial one.
+    """
     path = npz_path(path)
-    with path.open("wb") as fh:
-        np.savez(fh, metadata=np.array(json.dumps(meta)), **arrays)
+    temporary = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+    try:
+        with temporary.open("xb") as fh:
+            np.savez(fh, metadata=np.array(json.dumps(meta)), **arrays)
+        os.replace(temporary, path)
+    finally:
+        temporary.unlink(missing_ok=True)
     return path
 
 
@@ -42,13 +65,11 @@ def read(path, fmt: str, versions: tuple[int, ...]) -> tuple[Path, dict, dict]:
     Raises
     ------
     FileNotFoundError
-        No such file.
+        Neither ``path`` nor ``path`` with ``.npz`` appended is a file (:func:`existing`).
     FormatError
         Anything else wrong with the file, naming it.
     """
-    path = npz_path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"path: no such file {str(path)!r}")
+    path = existing(path)
     try:
         with zipfile.ZipFile(path) as archive:  # np.load reads members without checking their CRC
             damaged = archive.testzip()

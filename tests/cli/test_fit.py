@@ -42,6 +42,14 @@ def test_the_filter_is_the_one_of_feedforward_fit(cli, learned, robot_file, tmp_
     assert ff.n_t_ == expected.n_t_ and ff.stride_ == expected.stride_ and ff.command_dt_ == DT
 
 
+def test_a_learned_file_may_be_named_without_npz(cli, learned, tmp_path):
+    _, model_file, pairs, _, _ = learned
+    stem = str(pairs[1]).removesuffix(".npz")
+    assert cli("fit", pairs[0], stem, "--model", str(model_file).removesuffix(".npz"), "-o", tmp_path / "a.npz")[0] == 0
+    assert cli("fit", *pairs[:2], "--model", model_file, "-o", tmp_path / "b.npz")[0] == 0
+    assert pl.Feedforward.load(tmp_path / "a.npz").r_.tolist() == pl.Feedforward.load(tmp_path / "b.npz").r_.tolist()
+
+
 def test_fit_then_apply(cli, learned, robot_file, tmp_path):
     _, model_file, pairs, _, _ = learned
     assert cli("fit", *pairs[:2], "--model", model_file, "-o", tmp_path / "ff.npz")[0] == 0

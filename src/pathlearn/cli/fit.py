@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..io import FORMATS
 from ._common import command_file, named, npz_output, robot
 
 EPILOG = """\
@@ -52,7 +53,7 @@ def _learned_commands(name: str, dt: float):
     """The best commands of a LearnResult file (``.npz``) or a command table, at ``dt`` s."""
     import pathlearn as pl
 
-    if Path(name).suffix == ".npz":
+    if Path(name).suffix.lower() not in FORMATS:  # a LearnResult: name.npz, or name itself
         with named("learned"):
             result = pl.LearnResult.load(name)
         if abs(result.best_run.dt - dt) > 1e-12:

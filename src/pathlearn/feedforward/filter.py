@@ -776,6 +776,7 @@ class Feedforward:
     def load(cls, path) -> Feedforward:
         """Read a filter written by :meth:`save` (format version 3, or 2: no reversal taps, or 1:
         eq. 4); the round trip is exact.
+        ``path`` is read as given when it is a file, else with ``.npz`` appended.
 
         Raises ``FileNotFoundError`` for a missing file and :class:`~pathlearn.FormatError`
         (naming the file) for anything wrong in it.

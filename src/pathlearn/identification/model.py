@@ -187,6 +187,7 @@ class JointModels:
     @classmethod
     def load(cls, path) -> JointModels:
         """Read a model written by :meth:`save`; the round trip is exact.
+        ``path`` is read as given when it is a file, else with ``.npz`` appended.
 
         Raises ``FileNotFoundError`` for a missing file and :class:`~pathlearn.FormatError`
         (naming the file) for anything wrong in it.

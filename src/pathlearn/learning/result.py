@@ -174,6 +174,7 @@ class LearnResult:
     @classmethod
     def load(cls, path) -> LearnResult:
         """Read a result written by :meth:`save`; the round trip is exact.
+        ``path`` is read as given when it is a file, else with ``.npz`` appended.
 
         Raises ``FileNotFoundError`` for a missing file and :class:`~pathlearn.FormatError`
         (naming the file) for anything wrong in it.
