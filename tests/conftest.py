@@ -1,3 +1,5 @@
+import sys
+
 import numpy as np
 import pytest
 
@@ -12,3 +14,17 @@ def r3_kinematics():
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261213)
+
+
+@pytest.fixture
+def without(monkeypatch):
+    """``without("pyarrow")``: those modules cannot be imported, as if they were not installed."""
+
+    def hide(*names):
+        for name in list(sys.modules):
+            if any(name == n or name.startswith(n + ".") for n in names):
+                monkeypatch.delitem(sys.modules, name)
+        for name in names:
+            monkeypatch.setitem(sys.modules, name, None)  # import raises ImportError
+
+    return hide

@@ -399,6 +399,14 @@ CASES = [
         ValueError,
         "dt: expected a positive whole multiple of the servo period 0.001 s, at most",
     ),
+    (
+        "rsi limits below the wire",
+        lambda: call(
+            pl.robots.KukaRsi, dt=0.004, limits=pl.JointLimits(r3().limits.position_min, r3().limits.position_max, [1e-6] * 6, r3().limits.acceleration)
+        ),
+        ValueError,
+        r"limits: expected speed limits above 8.72665e-06 rad/s, what the wire's rounding .* got \[1e-06, ",
+    ),
     ("egm dt huge", lambda: call(pl.robots.AbbEgm, dt=1e308, limits=r3().limits), ValueError, "dt: expected a controller cycle of at most 1 s, got 1e\\+308 s"),
     ("identify dt string", lambda: call(pl.identify, excitation(), excitation(), dt="0.008"), ValueError, "dt: expected a real number, got '0.008'"),
     ("identify no dt", lambda: call(pl.identify, excitation(), excitation()), ValueError, "dt: expected the sample period"),

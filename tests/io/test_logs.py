@@ -166,3 +166,14 @@ def test_check_output_is_the_writers_check(tmp_path):
     assert pl.io.check_output(tmp_path / "u.csv") == tmp_path / "u.csv"
     (tmp_path / "u.csv").write_text("x")
     assert pl.io.check_output(str(tmp_path / "u.csv"), overwrite=True) == tmp_path / "u.csv"
+
+
+def test_parquet_without_pyarrow_says_what_to_install(tmp_path, without):
+    pl.io.write_log(tmp_path / "log.parquet", pl.Run(dt=0.008, command=np.zeros((3, 2)), measured=np.zeros((3, 2))))
+    without("pyarrow")
+    hint = r'Parquet files need pyarrow: pip install "pathlearn\[parquet\]" \(or pip install pyarrow\), or use a .csv file'
+    with pytest.raises(ImportError, match=hint):  # writing: the hint, not "No module named 'pyarrow'"
+        pl.io.write_commands(tmp_path / "c.parquet", np.zeros((3, 2)), 0.008)
+    with pytest.raises(ImportError, match=hint):
+        pl.io.read_log(tmp_path / "log.parquet")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["log.parquet"]

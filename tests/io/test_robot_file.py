@@ -526,3 +526,12 @@ def test_a_missing_robot_file_is_file_not_found(tmp_path):
 def test_the_bad_file_ids_are_unique():
     ids = [c[0] for c in BAD]
     assert len(ids) == len(set(ids)) and all(re.compile(c[2]) for c in BAD)
+
+
+def test_a_urdf_without_yourdfpy_names_the_file_and_the_key(tmp_path, without):
+    (tmp_path / "arm.urdf").write_text("<robot name='arm'/>\n")
+    robot_file = tmp_path / "arm.toml"
+    robot_file.write_text('[robot]\njoints = 6\ndt = 0.004\n[kinematics]\nurdf = "arm.urdf"\n[connection]\nkind = "sim"\n')
+    without("yourdfpy")
+    with pytest.raises(ImportError, match=rf'^{robot_file}: \[kinematics\].urdf: reading a URDF needs the parser yourdfpy: pip install "pathlearn\[urdf\]"'):
+        pl.io.read_robot(robot_file)

@@ -334,7 +334,7 @@ def test_from_urdf_names_a_missing_file_and_a_missing_parser(tmp_path, monkeypat
     with pytest.raises(ShapeError, match="tool_offset: expected 3 values"):
         pl.kinematics.from_urdf(R3_URDF, tool_offset=(0.0, 0.1))
     monkeypatch.setitem(sys.modules, "yourdfpy", None)  # import yourdfpy now raises ImportError
-    with pytest.raises(ImportError, match=r"pip install pathlearn\[urdf\]"):
+    with pytest.raises(ImportError, match=r'pip install "pathlearn\[urdf\]"'):
         pl.kinematics.from_urdf(R3_URDF)
 
 

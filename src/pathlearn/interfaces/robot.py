@@ -71,7 +71,7 @@ class JointLimits:
         for name, value in (("speed", self.speed), ("acceleration", self.acceleration)):
             v = as_vector(name, value, size=n, item="joint")
             if np.any(v <= 0):
-                raise ValueError(f"{name}: expected positive limits, got {v}")
+                raise ValueError(f"{name}: expected positive limits, got [{', '.join(f'{x:.6g}' for x in v)}]")
             object.__setattr__(self, name, readonly(v))
         object.__setattr__(self, "position_min", readonly(lo))
         object.__setattr__(self, "position_max", readonly(hi))

@@ -2,15 +2,17 @@
 
 >>> robot = pl.load_robot("robot.toml")                        # doctest: +SKIP
 >>> run = pl.io.read_log("log.csv", degrees=True, columns={"time": "t", "command": "cmd_{}", "measured": "act_{}"})  # doctest: +SKIP
->>> path = pl.io.read_path("path.csv", dt=robot.dt, kinematics=robot.kinematics, q0=robot.home)  # doctest: +SKIP
->>> print(path.note)                                          # doctest: +SKIP
+>>> path = pl.io.read_path("joints.csv", dt=robot.dt)         # doctest: +SKIP
+>>> tcp = pl.io.read_path("path.csv", dt=robot.dt, kinematics=robot.kinematics, q0=robot.home)  # doctest: +SKIP
+>>> print(tcp.note)                                           # doctest: +SKIP
 >>> pl.io.write_commands("commands.csv", u, robot.dt, limits=robot.limits)  # doctest: +SKIP
 
 - :func:`read_robot` / :func:`load_robot` (``pl.load_robot``): :mod:`.robot_file`.
 - :func:`read_log`, :func:`write_log`: a :class:`pathlearn.Run` as ``time, command_i, measured_i``
   (:mod:`.logs`).
 - :func:`read_path`: joint (``time, q_i``) or Cartesian (``time, x, y, z[, qw, qx, qy, qz]``)
-  paths, resampled to the robot's period in a reported step (:class:`PathFile`);
+  paths, resampled to the robot's period in a reported step (:class:`PathFile`); a Cartesian
+  path needs ``kinematics=`` (and ``q0=``, the branch of its inverse, only with it);
   :func:`write_commands`: ``time, command_i`` for a controller that replays files;
   :func:`write_path`: a :class:`pathlearn.paths.Path` as ``time, x, y, z, qw, qx, qy, qz``
   (:mod:`.path_files`).

@@ -32,6 +32,7 @@ __all__ = [
     "has_column_group",
     "joint_columns",
     "output_path",
+    "parquet_module",
     "read_timed_columns",
     "sample_period",
     "table_format",
@@ -122,7 +123,7 @@ class Table:
         return number, delimiter, header
 
     def _parquet_header(self) -> list[str]:
-        pq = _parquet()
+        pq = parquet_module()
         try:
             self._parquet_file = pq.ParquetFile(self.path)
             self.n_rows = self._parquet_file.metadata.num_rows
@@ -312,11 +313,12 @@ def _is_number(cell: str) -> bool:
     return True
 
 
-def _parquet():
+def parquet_module():
+    """``pyarrow.parquet``, or an ImportError that says what to install."""
     try:
         import pyarrow.parquet as pq
     except ImportError:
-        raise ImportError("Parquet files need pyarrow: pip install 'pathlearn[parquet]' (or pip install pyarrow), or use a .csv file") from None
+        raise ImportError('Parquet files need pyarrow: pip install "pathlearn[parquet]" (or pip install pyarrow), or use a .csv file') from None
     return pq
 
 
@@ -451,9 +453,9 @@ def write_table(path: Path, columns: dict[str, np.ndarray], *, overwrite: bool) 
                 writer.writerow(list(columns))
                 writer.writerows(zip(*cells))
         else:
+            pq = parquet_module()  # first: without pyarrow, its message says what to install
             import pyarrow as pa
 
-            pq = _parquet()
             pq.write_table(pa.table({name: pa.array(values) for name, values in columns.items()}), temporary)
         if out.exists() and not overwrite:  # appeared meanwhile
             raise FileExistsError(f"path: {str(out)!r} exists; pass overwrite=True to replace it")

@@ -572,8 +572,8 @@ def _kinematics(f: _File, section: dict | None, kind: str, joints: int, limits: 
         arguments = (urdf,)
     try:
         return build(*arguments, **options), key
-    except ImportError:  # yourdfpy missing: its own message says what to install
-        raise
+    except ImportError as exc:  # yourdfpy missing: its message says what to install
+        raise ImportError(f"{f.path}: {key}: {exc}") from exc
     except Exception as exc:  # noqa: BLE001  (a parser's or the builder's error: report it against the key)
         raise f.error(key, f"{type(exc).__name__}: {exc}") from None
 

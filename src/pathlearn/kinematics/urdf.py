@@ -95,7 +95,7 @@ def from_urdf(path, *, base_link: str | None = None, tip_link: str | None = None
     try:
         import yourdfpy
     except ImportError as exc:
-        raise ImportError("from_urdf needs the URDF parser yourdfpy: pip install pathlearn[urdf] (or pip install yourdfpy)") from exc
+        raise ImportError('reading a URDF needs the parser yourdfpy: pip install "pathlearn[urdf]" (or pip install yourdfpy)') from exc
     where = str(path) if isinstance(path, (str, os.PathLike)) else repr(path)
     if not isinstance(path, (str, os.PathLike)) or not Path(path).is_file():
         raise FileNotFoundError(f"path: no such file {where!r}")

@@ -537,7 +537,14 @@ def _within_wire(limits: JointLimits, quantum: float, dt: float) -> JointLimits:
     """``limits`` narrowed by what a rounding of ``quantum`` rad on each value can add."""
     if quantum == 0.0:
         return limits
-    return JointLimits(limits.position_min + quantum, limits.position_max - quantum, limits.speed - 2 * quantum / dt, limits.acceleration - 4 * quantum / dt**2)
+    speed, acceleration = limits.speed - 2 * quantum / dt, limits.acceleration - 4 * quantum / dt**2
+    for name, narrowed, room, unit in (("speed", speed, 2 * quantum / dt, "rad/s"), ("acceleration", acceleration, 4 * quantum / dt**2, "rad/s²")):
+        if np.any(narrowed <= 0):
+            given = ", ".join(f"{x:.6g}" for x in getattr(limits, name))
+            raise ValueError(
+                f"limits: expected {name} limits above {room:.6g} {unit}, what the wire's rounding of {quantum:.3g} rad can add in one cycle of {dt:g} s, got [{given}] {unit}"
+            )
+    return JointLimits(limits.position_min + quantum, limits.position_max - quantum, speed, acceleration)
 
 
 def _joint_vector(name: str, value, n: int) -> np.ndarray:
