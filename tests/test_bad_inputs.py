@@ -193,6 +193,18 @@ def write_cli_files(folder: Path) -> None:
         pl.JointModels(dt=dt, command_dt=dt, n_t=(1,) * 6, g=([0.5, 0.5],) * 6, g0=np.zeros(6), noise_std=np.full(6, 1e-5)).save(folder / name)
     for name, dt in (("ff.npz", 0.008), ("ff_4ms.npz", 0.004)):
         pl.Feedforward.from_coefficients(np.tile([1.0, 0.0], (6, 1)), n_t=(1,) * 6, command_dt=dt).save(folder / name)
+    bad_cell = (folder / "motion.csv").read_text().splitlines()
+    bad_cell[5] = ",".join(cell if i != 3 else "x" for i, cell in enumerate(bad_cell[5].split(",")))
+    (folder / "bad_cell.csv").write_text("\n".join(bad_cell) + "\n")
+    (folder / "motion.txt").write_text((folder / "motion.csv").read_text())
+    pl.io.write_log(folder / "log_named.csv", run, columns={"command": "cmd_{}", "measured": "act_{}"})
+    iteration = pl.learning.Iteration(0, True, 1.0, np.zeros(6), np.zeros(6), (), None, None)
+    shifted = q + [0.0, 0.01, 0.0, 0.0, 0.0, 0.0]  # another path than path.csv: joint 2 moved
+    other = pl.Run(dt=0.008, command=shifted, measured=shifted)
+    pl.LearnResult(runs=(other,), history=(iteration,), best_iteration=0, stop_reason="done").save(folder / "learned_other.npz")
+    (folder / "slow_rsi.toml").write_text(
+        f'[robot]\nname = "kr"\njoints = 6\ndt = 0.004\nunits = "rad"\n[limits]\n{rsi_limits.replace("speed = [3.0,", "speed = [1e-06,")}[connection]\nkind = "rsi"\n'
+    )
     (folder / "existing.csv").write_text("mine\n")
     (folder / "existing.npz").write_bytes(b"mine")
     (folder / "afile").write_text("a file, not a folder\n")
@@ -624,6 +636,36 @@ CASES = [
         named("huge_dt_rsi.toml") + r"\[robot\]\.dt: expected a controller cycle of at most 1 s",
     ),
     (
+        "cli excitation out unwritable",
+        lambda: cli("excitation", "--robot", f("robot.toml"), "-o", "/proc/motion.csv"),
+        CliError,
+        "-o: cannot write into /proc",
+    ),
+    (
+        "cli excitation robot limits below the wire",
+        lambda: cli("excitation", "--robot", f("slow_rsi.toml"), "-o", f("m.csv")),
+        CliError,
+        named("slow_rsi.toml") + r"\[limits\]: expected speed limits above",
+    ),
+    (
+        "cli execute out unwritable",
+        lambda: cli("execute", f("motion.csv"), "--robot", f("robot.toml"), "-o", "/proc/log.csv"),
+        CliError,
+        "-o: cannot write into /proc",
+    ),
+    (
+        "cli execute commands suffix",
+        lambda: cli("execute", f("motion.txt"), "--robot", f("robot.toml"), "-o", f("log_out.csv")),
+        CliError,
+        "^pathlearn: error: commands: expected a file ending in .csv, .parquet, .pq",
+    ),
+    (
+        "cli execute bad cell",
+        lambda: cli("execute", f("bad_cell.csv"), "--robot", f("robot.toml"), "-o", f("log_out.csv")),
+        CliError,
+        named("bad_cell.csv") + r"line 6, column 'command_3': 'x' is not a number, expected an angle \(rad\)$",
+    ),
+    (
         "cli execute missing",
         lambda: cli("execute", f("none.csv"), "--robot", f("robot.toml"), "-o", f("log_out.csv")),
         CliError,
@@ -639,7 +681,7 @@ CASES = [
         "cli execute path not commands",
         lambda: cli("execute", f("path.csv"), "--robot", f("robot.toml"), "-o", f("log_out.csv")),
         CliError,
-        named("path.csv") + "no column 'command_1'; a command file has time, command_1 .. command_n",
+        named("path.csv") + "no column 'command_1'; the file's columns are .*; a command file has time, command_1 .. command_n",
     ),
     (
         "cli execute joints",
@@ -652,7 +694,7 @@ CASES = [
         lambda: cli("execute", f("motion_deg.csv"), "--robot", f("robot.toml"), "-o", f("log_out.csv")),
         CliError,
         named("motion_deg.csv")
-        + r"commands: sample 0, joint 1 is 20 rad, above position_max .*\(at time 0 s in the file, column command_2\); in degrees .* use --degrees; nothing was sent",
+        + r"commands: joint 2 \(column command_2\) at time 0 s is 20 rad, above position_max .*; in degrees .* use --degrees; nothing was sent",
     ),
     (
         "cli execute period",
@@ -685,7 +727,24 @@ CASES = [
         "-o: .*existing.csv exists; use --force",
     ),
     ("cli identify missing", lambda: cli("identify", f("none.csv"), "-o", f("m.npz")), CliError, "log: no such file: .*none.csv"),
-    ("cli identify columns", lambda: cli("identify", f("motion.csv"), "-o", f("m.npz")), CliError, named("motion.csv") + "no column 'measured_1'"),
+    (
+        "cli identify columns",
+        lambda: cli("identify", f("motion.csv"), "-o", f("m.npz")),
+        CliError,
+        named("motion.csv") + r"no column 'measured_1'.*; name the file's columns with --columns, e.g. --columns 'time=t,command=cmd_\{\},measured=act_\{\}'$",
+    ),
+    (
+        "cli identify columns unknown key",
+        lambda: cli("identify", f("log_named.csv"), "-o", f("m.npz"), "--columns", "foo=bar"),
+        CliError,
+        "^pathlearn: error: --columns: unknown key 'foo'",
+    ),
+    (
+        "cli identify columns empty name",
+        lambda: cli("identify", f("log_named.csv"), "-o", f("m.npz"), "--columns", "command=a||b"),
+        CliError,
+        r"--columns\['command'\]\[1\]: expected a column name",
+    ),
     ("cli identify columns spec", lambda: cli("identify", f("log.csv"), "-o", f("m.npz"), "--columns", "time"), CliError, "--columns: expected items key=name"),
     ("cli identify jitter", lambda: cli("identify", f("log_jitter.csv"), "-o", f("m.npz")), CliError, named("log_jitter.csv") + "line 12, column 'time'"),
     (
@@ -698,7 +757,7 @@ CASES = [
         "cli identify too short",
         lambda: cli("identify", f("log.csv"), "-o", f("m.npz")),
         CliError,
-        named("log.csv") + r"u: too few samples .*\(--max-n-t, --max-n-g\)",
+        named("log.csv") + r"too few samples .*\(--max-n-t, --max-n-g\)",
     ),
     ("cli identify period huge", lambda: cli("identify", f("log.csv"), "-o", f("m.npz"), "--period", "1e308"), CliError, "--period: expected .* at most"),
     ("cli identify n_g", lambda: cli("identify", f("log.csv"), "-o", f("m.npz"), "--n-g", "0"), CliError, "--n-g: expected an integer >= 1, got 0"),
@@ -735,19 +794,37 @@ CASES = [
         "cli learn model period",
         lambda: cli("learn", f("path.csv"), "--robot", f("robot.toml"), "--model", f("model_4ms.npz"), "-o", f("l.npz")),
         CliError,
-        "--model: .*model_4ms.npz was identified from commands every 4 ms, the robot's period is 8 ms",
+        "--model: .*model_4ms.npz: identified from commands every 4 ms, the robot's period is 8 ms",
     ),
     (
         "cli learn degrees as radians",
         lambda: cli("learn", f("path_deg.csv"), "--robot", f("robot.toml"), "--model", f("model.npz"), "-o", f("l.npz")),
         CliError,
-        named("path_deg.csv") + r"the path: sample 0, joint 1 is 20 rad, above position_max .*column q_2\); in degrees .* use --degrees",
+        named("path_deg.csv") + r"the path: joint 2 \(column q_2\) at time 0 s is 20 rad, above position_max .*; in degrees .* use --degrees",
     ),
     (
         "cli learn columns",
         lambda: cli("learn", f("nojoints.csv"), "--robot", f("robot.toml"), "--model", f("model.npz"), "-o", f("l.npz")),
         CliError,
         named("nojoints.csv") + "expected a joint path",
+    ),
+    (
+        "cli learn max deviation",
+        lambda: cli("learn", f("path.csv"), "--robot", f("robot.toml"), "--model", f("model.npz"), "-o", f("l.npz"), "--max-deviation", "-1"),
+        CliError,
+        "^pathlearn: error: --max-deviation: expected a finite number > 0, got -1.0$",
+    ),
+    (
+        "cli learn max deviation nan",
+        lambda: cli("learn", f("path.csv"), "--robot", f("robot.toml"), "--model", f("model.npz"), "-o", f("l.npz"), "--max-deviation", "nan"),
+        CliError,
+        "^pathlearn: error: --max-deviation: expected a finite number > 0, got nan$",
+    ),
+    (
+        "cli learn commands unwritable",
+        lambda: cli("learn", f("path.csv"), "--robot", f("robot.toml"), "--model", f("model.npz"), "-o", f("l.npz"), "--commands", "/proc/c.csv"),
+        CliError,
+        "--commands: cannot write into /proc",
     ),
     (
         "cli learn out exists",
@@ -795,7 +872,7 @@ CASES = [
         "cli fit model period",
         lambda: cli("fit", f("path.csv"), f("motion.csv"), "--model", f("model.npz"), "--robot", f("fast.toml"), "-o", f("ff_out.npz")),
         CliError,
-        "--model: .*model.npz was identified from commands every 8 ms, the robot's period is 4 ms",
+        "--model: .*model.npz: identified from commands every 8 ms, the robot's period is 4 ms",
     ),
     (
         "cli fit learned not a result",
@@ -820,6 +897,18 @@ CASES = [
         lambda: cli("fit", f("path.csv"), f("five.csv"), "--model", f("model.npz"), "-o", f("ff_out.npz")),
         CliError,
         named("five.csv") + r"\(40, 5\) commands",
+    ),
+    (
+        "cli fit n_w",
+        lambda: cli("fit", f("path.csv"), f("motion.csv"), "--model", f("model.npz"), "-o", f("ff_out.npz"), "--n-w", "0"),
+        CliError,
+        "^pathlearn: error: --n-w: expected an integer >= 1, got 0$",
+    ),
+    (
+        "cli fit prior std",
+        lambda: cli("fit", f("path.csv"), f("motion.csv"), "--model", f("model.npz"), "-o", f("ff_out.npz"), "--prior-std", "nan"),
+        CliError,
+        "^pathlearn: error: --prior-std: expected a finite number > 0, got nan$",
     ),
     (
         "cli fit out exists",
@@ -873,19 +962,25 @@ CASES = [
         "cli apply ff period",
         lambda: cli("apply", f("path.csv"), "--ff", f("ff_4ms.npz"), "--robot", f("robot.toml"), "-o", f("c.csv")),
         CliError,
-        "--ff: .*ff_4ms.npz was fitted at a command period of 4 ms, the robot's is 8 ms",
+        "--ff: .*ff_4ms.npz: fitted to commands every 4 ms, the robot's period is 8 ms",
     ),
     (
         "cli apply degrees as radians",
         lambda: cli("apply", f("path_deg.csv"), "--ff", f("ff.npz"), "--robot", f("robot.toml"), "-o", f("c.csv")),
         CliError,
-        named("path_deg.csv") + r"the path: sample 0, joint 1 is 20 rad.*column q_2\); in degrees .* use --degrees",
+        named("path_deg.csv") + r"the path: joint 2 \(column q_2\) at time 0 s is 20 rad.*; in degrees .* use --degrees",
     ),
     (
         "cli apply commands not a path",
         lambda: cli("apply", f("motion.csv"), "--ff", f("ff.npz"), "--robot", f("robot.toml"), "-o", f("c.csv")),
         CliError,
         named("motion.csv") + "expected a joint path",
+    ),
+    (
+        "cli apply out unwritable",
+        lambda: cli("apply", f("path.csv"), "--ff", f("ff.npz"), "--robot", f("robot.toml"), "-o", "/proc/c.csv"),
+        CliError,
+        "-o: cannot write into /proc",
     ),
     (
         "cli apply out exists",

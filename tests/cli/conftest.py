@@ -62,6 +62,16 @@ def help_text(capsys):
     return call
 
 
+def in_degrees(source, out):
+    """A copy of the CSV table ``source`` at ``out`` with every column but ``time`` in degrees
+    (a joint path, a command file)."""
+    rows = [line.split(",") for line in source.read_text().splitlines()]
+    assert rows[0][0] == "time"
+    body = [",".join([r[0], *(repr(float(np.degrees(float(v)))) for v in r[1:])]) for r in rows[1:]]
+    out.write_text("\n".join([",".join(rows[0]), *body]) + "\n")
+    return out
+
+
 def read_commands(path) -> np.ndarray:
     """The ``time, command_i`` CSV as an array (rows, 1 + n_joints)."""
     return np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)

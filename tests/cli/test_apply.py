@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 import pathlearn as pl
+from pathlearn.cli._common import note
 from pathlearn.learning import within_limits
 
-from .conftest import read_commands
+from .conftest import in_degrees, read_commands
 
 DT = 0.008
 
@@ -61,7 +62,7 @@ def test_commands_beyond_the_limits_are_brought_inside_and_the_notes_printed(cli
     table = read_commands(out)
     robot.limits.check(table[:, 1:], DT)
     expected, notes = within_limits(q, ff.apply(pl.TimeSeries(q, DT)), robot.limits, DT)
-    assert err == "".join(f"limits: {note}\n" for note in notes)
+    assert notes and err == "".join(f"limits: {note(text, dt=DT)}\n" for text in notes)  # joints from 1, times in the file
     np.testing.assert_array_equal(table[:, 1:], expected)
 
 
@@ -71,6 +72,38 @@ def test_without_a_filter_the_commands_are_the_path_itself(cli, robot_file, inpu
     code, stdout, err = cli("apply", path, "--robot", robot_file, "-o", out)
     assert code == 0 and err == "" and "the path itself, without a filter" in stdout
     np.testing.assert_array_equal(read_commands(out)[:, 1:], q)
+
+
+def test_degrees_in_degrees_out(cli, robot_file, inputs, tmp_path):
+    path, q, ff_file, _ = inputs
+    degrees = in_degrees(path, tmp_path / "deg.csv")
+    assert cli("apply", path, "--ff", ff_file, "--robot", robot_file, "-o", tmp_path / "rad.csv")[0] == 0
+    code, stdout, _ = cli("apply", degrees, "--ff", ff_file, "--robot", robot_file, "-o", tmp_path / "deg_out.csv", "--degrees")
+    assert code == 0 and "(deg)" in stdout
+    np.testing.assert_allclose(np.radians(read_commands(tmp_path / "deg_out.csv")[:, 1:]), read_commands(tmp_path / "rad.csv")[:, 1:], rtol=0, atol=1e-12)
+
+
+def rsi_robot_file(path, *, home=None):
+    """A ``kind = "rsi"`` robot file (never connected here) with the r3's limits, without [kinematics]."""
+    limits = pl.sim.ManutecR3(dt=DT).limits
+    lines = ['[robot]\nname = "kr"\njoints = 6\ndt = 0.004\nunits = "rad"']
+    if home is not None:
+        lines.append(f"home = {list(home)}")
+    lines += ["[limits]", *(f"{key} = {getattr(limits, key).tolist()}" for key in ("position_min", "position_max", "speed", "acceleration"))]
+    lines += ['[connection]\nkind = "rsi"\nport = 1\n']
+    path.write_text("\n".join(lines))
+    return path
+
+
+def test_a_robot_with_a_home_and_no_kinematics_takes_joint_paths(cli, refused, tmp_path):
+    robot_file = rsi_robot_file(tmp_path / "kr.toml", home=pl.sim.ManutecR3().home.tolist())
+    path, q = write_path(tmp_path / "path.csv", 0.004)
+    code, _, err = cli("apply", path, "--robot", robot_file, "-o", tmp_path / "plain.csv")
+    assert code == 0, err
+    np.testing.assert_array_equal(read_commands(tmp_path / "plain.csv")[:, 1:], q)
+    cartesian = pl.io.write_path(tmp_path / "tcp.csv", pl.paths.circle(center=(0.8, 0.0, 0.8), radius=0.05, speed=0.1, dt=0.004))
+    err = refused("apply", cartesian, "--robot", robot_file, "-o", tmp_path / "c.csv")
+    assert err == f"pathlearn: error: {cartesian}: a Cartesian path needs the robot's kinematics ([kinematics] in {robot_file})\n"
 
 
 def test_a_path_at_another_period_is_resampled_and_says_so(cli, robot_file, inputs, tmp_path):
@@ -98,11 +131,13 @@ def test_bad_inputs_are_one_line_errors(refused, robot_file, inputs, tmp_path):
     assert "path: no such file" in refused("apply", tmp_path / "none.csv", "--ff", ff_file, "--robot", robot_file, "-o", out)
     assert "--robot: no such file" in refused("apply", path, "--ff", ff_file, "--robot", tmp_path / "none.toml", "-o", out)
     other, _ = write_ff(tmp_path / "other.npz", [2.0, -1.0], command_dt=0.004)
-    assert "fitted at a command period of 4 ms, the robot's is 8 ms" in refused("apply", path, "--ff", other, "--robot", robot_file, "-o", out)
+    assert f"fitted to commands every 4 ms, the robot's period is 8 ms ({robot_file})" in refused(
+        "apply", path, "--ff", other, "--robot", robot_file, "-o", out
+    )
     (tmp_path / "junk.npz").write_bytes(b"not a zip")
     assert "junk.npz" in refused("apply", path, "--ff", tmp_path / "junk.npz", "--robot", robot_file, "-o", out)
     far, _ = write_path(tmp_path / "far.csv", DT, amplitude=3.0)  # beyond the position limits
-    assert "far.csv: the path: sample" in refused("apply", far, "--ff", ff_file, "--robot", robot_file, "-o", out)
+    assert "far.csv: the path: joint 5 (column q_5) at time " in refused("apply", far, "--ff", ff_file, "--robot", robot_file, "-o", out)
     assert not out.exists()
 
 

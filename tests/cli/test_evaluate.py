@@ -10,6 +10,7 @@ import pytest
 
 import pathlearn as pl
 
+from .conftest import in_degrees
 from .test_apply import DT, write_path
 
 
@@ -45,6 +46,17 @@ def test_out_writes_json_and_figures_and_refuses_to_overwrite(cli, refused, robo
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "holds errors.json, projection.png, pose_error.png; use --force" in refused("evaluate", log, "--path", path, "--robot", robot_file, "--out", out)
     assert cli("evaluate", log, "--path", path, "--robot", robot_file, "--out", out, "--force")[0] == 0
+
+
+def test_a_log_and_a_path_in_degrees_give_the_same_table(cli, robot_file, recorded, tmp_path):
+    path, _, log, run = recorded
+    degrees = pl.io.write_log(tmp_path / "deg.csv", run, degrees=True)
+    code, rad_out, _ = cli("evaluate", log, "--path", path, "--robot", robot_file)
+    assert code == 0
+    code, deg_out, err = cli("evaluate", degrees, "--path", in_degrees(path, tmp_path / "path_deg.csv"), "--robot", robot_file, "--degrees")
+    assert code == 0, err
+    table = lambda out: [line.split() for line in out.splitlines() if line.startswith("  ") and len(line.split()) == 3]  # noqa: E731
+    assert table(deg_out) == table(rad_out)
 
 
 def test_evaluate_does_not_import_pyplot(robot_file, recorded, tmp_path):

@@ -52,6 +52,19 @@ def test_bad_inputs_are_one_line_errors(refused, robot_file, tmp_path):
     assert not (tmp_path / "m.csv").exists()
 
 
+def test_a_joint_that_cannot_be_excited_is_named_from_1(refused, tmp_path):
+    limits = pl.sim.ManutecR3().limits
+    speed = limits.speed.copy()
+    speed[2] = 1e-3  # joint 3 can hardly move
+    lines = ['[robot]\nname = "kr"\njoints = 6\ndt = 0.004\nunits = "rad"\nresolution = 1e-4\n[limits]']
+    lines += [f"{key} = {value.tolist()}" for key, value in (("position_min", limits.position_min), ("position_max", limits.position_max), ("speed", speed))]
+    lines += [f"acceleration = {limits.acceleration.tolist()}", '[connection]\nkind = "rsi"\n']
+    robot_file = tmp_path / "kr.toml"
+    robot_file.write_text("\n".join(lines))
+    err = refused("excitation", "--robot", robot_file, "-o", tmp_path / "m.csv")
+    assert err.startswith(f"pathlearn: error: --robot: {robot_file}: [limits]: joint 3 cannot be excited by more than "), err
+
+
 def test_a_failure_of_the_robot_exits_1(cli, robot_file, tmp_path, monkeypatch):
     def fails(*args, **kwargs):
         raise ControllerError("the controller fell silent")

@@ -54,9 +54,10 @@ def test_degrees_parquet_and_no_progress(cli, robot_file, commands, tmp_path):
     assert cli("execute", file, "--robot", robot_file, "-o", tmp_path / "a.csv")[0] == 0
     code, _, err = cli("execute", degrees, "--robot", robot_file, "-o", tmp_path / "b.parquet", "--degrees", "--no-progress")
     assert code == 0 and err == ""
-    a, b = pl.io.read_log(tmp_path / "a.csv"), pl.io.read_log(tmp_path / "b.parquet")
-    np.testing.assert_allclose(b.command, a.command, rtol=0, atol=1e-12)  # the log is in rad
+    a, b = pl.io.read_log(tmp_path / "a.csv"), pl.io.read_log(tmp_path / "b.parquet", degrees=True)  # degrees in, degrees out
+    np.testing.assert_allclose(b.command, a.command, rtol=0, atol=1e-12)
     np.testing.assert_allclose(b.measured, a.measured, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(pl.io.read_log(tmp_path / "b.parquet").command, np.degrees(u), rtol=1e-12)
 
 
 def test_nothing_is_overwritten_without_force(cli, refused, robot_file, commands, tmp_path):
@@ -82,12 +83,12 @@ def test_commands_beyond_the_limits_are_refused_before_anything_moves(refused, r
     u[30:, 2] += 0.05  # a jump on joint 3 into row 30
     file = pl.io.write_commands(tmp_path / "jump.csv", u, DT)
     err = refused("execute", file, "--robot", robot_file, "-o", tmp_path / "log.csv")
-    assert f"{file}: commands: the speed from sample 29 to 30 on joint 2" in err
-    assert "(at time 0.24 s in the file, column command_3); nothing was sent" in err
+    assert f"{file}: commands: the speed from time 0.232 s to 0.24 s on joint 3 (column command_3) is " in err  # joints from 1, as the columns
+    assert err.rstrip().endswith("rad/s; nothing was sent")
     assert "degrees" not in err
     deg = pl.io.write_commands(tmp_path / "deg.csv", motion(), DT, degrees=True)  # read as radians: far beyond the position limits
     err = refused("execute", deg, "--robot", robot_file, "-o", tmp_path / "log.csv")
-    assert f"{deg}: commands: sample 0, joint 1 is 20 rad, above position_max" in err and "column command_2" in err
+    assert f"{deg}: commands: joint 2 (column command_2) at time 0 s is 20 rad, above position_max" in err
     assert "in degrees the file's angles would be within the position limits: if it is in degrees, use --degrees; nothing was sent" in err
     assert not (tmp_path / "log.csv").exists()
 
@@ -108,7 +109,7 @@ def test_bad_files_are_one_line_errors(refused, robot_file, commands, tmp_path, 
     err = refused("execute", path, "--robot", robot_file, "-o", out)
     assert (
         err
-        == f"pathlearn: error: {path}: no column 'command_1'; a command file has time, command_1 .. command_n (as excitation, apply and learn --commands write them), its columns are 'time', 'q_1'\n"
+        == f"pathlearn: error: {path}: no column 'command_1'; the file's columns are 'time', 'q_1'; a command file has time, command_1 .. command_n (as excitation, apply and learn --commands write them)\n"
     )
     five = pl.io.write_commands(tmp_path / "five.csv", u[:, :5], DT)
     assert f"{five}: 5 command columns (command_1 ..), the robot of {robot_file} has 6 joints" in refused("execute", five, "--robot", robot_file, "-o", out)

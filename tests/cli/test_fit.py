@@ -9,7 +9,8 @@ import pytest
 
 import pathlearn as pl
 
-from .test_apply import DT, write_path
+from .conftest import in_degrees
+from .test_apply import DT, rsi_robot_file, write_path
 
 
 @pytest.fixture(scope="module")
@@ -50,6 +51,24 @@ def test_a_learned_file_may_be_named_without_npz(cli, learned, tmp_path):
     assert pl.Feedforward.load(tmp_path / "a.npz").r_.tolist() == pl.Feedforward.load(tmp_path / "b.npz").r_.tolist()
 
 
+def test_degrees_in_degrees_give_the_same_filter(cli, learned, tmp_path):
+    _, model_file, pairs, _, _ = learned
+    assert cli("fit", *pairs, "--model", model_file, "-o", tmp_path / "rad.npz")[0] == 0
+    in_deg = [in_degrees(Path(p), tmp_path / f"deg{i}.csv") if i != 1 else p for i, p in enumerate(pairs)]  # the LearnResult stays in rad
+    assert cli("fit", *in_deg, "--model", model_file, "-o", tmp_path / "deg.npz", "--degrees")[0] == 0
+    np.testing.assert_allclose(pl.Feedforward.load(tmp_path / "deg.npz").r_, pl.Feedforward.load(tmp_path / "rad.npz").r_, rtol=1e-6, atol=1e-9)
+
+
+def test_bad_numbers_name_their_flags(refused, learned, tmp_path):
+    _, model_file, pairs, _, _ = learned
+    out = tmp_path / "ff.npz"
+    assert refused("fit", *pairs[:2], "--model", model_file, "-o", out, "--n-w", "0") == "pathlearn: error: --n-w: expected an integer >= 1, got 0\n"
+    assert (
+        refused("fit", *pairs[:2], "--model", model_file, "-o", out, "--prior-std", "nan")
+        == "pathlearn: error: --prior-std: expected a finite number > 0, got nan\n"
+    )
+
+
 def test_fit_then_apply(cli, learned, robot_file, tmp_path):
     _, model_file, pairs, _, _ = learned
     assert cli("fit", *pairs[:2], "--model", model_file, "-o", tmp_path / "ff.npz")[0] == 0
@@ -73,13 +92,13 @@ def test_bad_inputs_are_one_line_errors(refused, learned, tmp_path):
         iterations=1,
         progress=False,
     ).save(tmp_path / "at16.npz")
-    assert "at16.npz: learned with commands every 16 ms, the model's command period is 8 ms" in refused(
+    assert f"at16.npz: learned with commands every 16 ms, the model's command period is 8 ms ({model_file})" in refused(
         "fit", pairs[0], other, "--model", model_file, "-o", out
     )
     short = pl.io.write_commands(tmp_path / "short.csv", learned[4][0][:100], DT)
     assert "short.csv: (100, 6) commands (rows, joints), expected (251, 6) like" in refused("fit", pairs[0], short, "--model", model_file, "-o", out)
     slow = pl.io.write_commands(tmp_path / "slow.csv", learned[4][0][::2], 2 * DT)
-    assert "slow.csv: commands every 16 ms, the model's command period is 8 ms; commands are sent as they are" in refused(
+    assert f"slow.csv: commands every 16 ms, the model's command period is 8 ms ({model_file}); commands are sent as they are" in refused(
         "fit", pairs[0], slow, "--model", model_file, "-o", out
     )
     fast = tmp_path / "fast.toml"
@@ -88,6 +107,19 @@ def test_bad_inputs_are_one_line_errors(refused, learned, tmp_path):
     out.write_bytes(b"mine")
     assert "exists; use --force" in refused("fit", *pairs[:2], "--model", model_file, "-o", out)
     assert out.read_bytes() == b"mine"
+
+
+def test_a_robot_with_a_home_and_no_kinematics_checks_the_limits(cli, refused, learned, tmp_path):
+    _, model_file, pairs, _, _ = learned
+    model = pl.JointModels.load(model_file)
+    at4 = pl.JointModels(dt=0.016, command_dt=0.004, n_t=model.n_t, g=model.g, g0=model.g0, noise_std=model.noise_std).save(tmp_path / "m4.npz")
+    robot_file = rsi_robot_file(tmp_path / "kr.toml", home=pl.sim.ManutecR3().home.tolist())
+    path, q = write_path(tmp_path / "p.csv", 0.004)
+    commands = pl.io.write_commands(tmp_path / "c.csv", q, 0.004)
+    code, _, err = cli("fit", path, commands, "--model", at4, "--robot", robot_file, "-o", tmp_path / "ff.npz")
+    assert code == 0, err
+    far, _ = write_path(tmp_path / "far.csv", 0.004, amplitude=3.0)
+    assert f"{far}: the path: joint 5 (column q_5) at time " in refused("fit", far, commands, "--model", at4, "--robot", robot_file, "-o", tmp_path / "f2.npz")
 
 
 def test_help_ends_with_an_example(help_text):

@@ -97,7 +97,7 @@ def test_the_top_of_a_search_is_one_warning_line_naming_the_flag(cli, recorded, 
         (("--max-n-t", "-1"), "--max-n-t: expected an integer >= 0, got -1"),
         (("--n-g", "4", "--max-n-g", "6"), "--max-n-g: bounds the search of n_g, but --n-g fixes it; give one of them"),
         (("--n-t", "1", "--max-n-t", "3"), "--max-n-t: bounds the search of n_t, but --n-t fixes it"),
-        (("--max-n-g", "500"), "log.csv: u: too few samples for the model order: .*; record a longer log, or search smaller orders \\(--max-n-t, --max-n-g\\)"),
+        (("--max-n-g", "500"), "log.csv: too few samples for the model order: .*; record a longer log, or search smaller orders \\(--max-n-t, --max-n-g\\)"),
         (("--period", "0.012"), "--period: expected a positive integer multiple of the log period 0.008 s, got 0.012 s"),
     ],
 )
@@ -129,6 +129,40 @@ def test_bad_inputs_are_one_line_errors(refused, recorded, tmp_path):
     assert "gap.csv" in refused("identify", gap, "-o", tmp_path / "m.npz")
     assert "-o: " in refused("identify", log, "-o", tmp_path / "no" / "m.npz")
     assert not (tmp_path / "m.npz").exists()
+
+
+def test_a_log_the_model_cannot_be_estimated_from_names_the_joint_from_1(refused, recorded, tmp_path):
+    _, run = recorded
+    measured = np.array(run.measured)
+    measured[:, 1] *= 1e200  # far beyond any angle: the estimate is not finite
+    big = pl.io.write_log(tmp_path / "big.csv", pl.Run(dt=run.dt, command=run.command, measured=measured))
+    assert refused("identify", big, "-o", tmp_path / "m.npz", "--period", "0.016") == (
+        f"pathlearn: error: {big}: the model of joint 2 could not be estimated (its impulse response came out nan); "
+        "check that command_2 and measured_2 hold angles of the same unit and a plausible size\n"
+    )
+    command = np.array(run.command)
+    command[:, 2] = command[0, 2]
+    flat = pl.io.write_log(tmp_path / "flat.csv", pl.Run(dt=run.dt, command=command, measured=run.measured))
+    err = refused("identify", flat, "-o", tmp_path / "m.npz")
+    assert err.startswith(f"pathlearn: error: {flat}: joint 3 is commanded a constant ") and err.endswith("excitation is missing\n")
+    measured = np.array(run.measured)
+    measured[:, 0] = 0.0
+    still = pl.io.write_log(tmp_path / "still.csv", pl.Run(dt=run.dt, command=run.command, measured=measured))
+    assert (
+        refused("identify", still, "-o", tmp_path / "m.npz")
+        == f"pathlearn: error: {still}: joint 1 never moved (constant measurement 0 rad): excitation is missing\n"
+    )
+
+
+def test_columns_are_told_as_the_flag(refused, recorded, tmp_path):
+    log, run = recorded
+    other = pl.io.write_log(tmp_path / "other.csv", run, columns={"command": "cmd_{}", "measured": "act_{}"})
+    err = refused("identify", other, "-o", tmp_path / "m.npz")
+    assert err.endswith("; name the file's columns with --columns, e.g. --columns 'time=t,command=cmd_{},measured=act_{}'\n") and "columns=" not in err
+    err = refused("identify", other, "-o", tmp_path / "m.npz", "--columns", "foo=bar")
+    assert err.startswith("pathlearn: error: --columns: unknown key 'foo'; expected one of: time, ")
+    err = refused("identify", other, "-o", tmp_path / "m.npz", "--columns", "command=a||b")
+    assert err.startswith("pathlearn: error: --columns['command'][1]: expected a column name")
 
 
 def test_help_ends_with_an_example(help_text):

@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 import pathlearn as pl
+from pathlearn.cli._common import note
 from pathlearn.robots.adapter import ControllerError
 
-from .conftest import read_commands
+from .conftest import in_degrees, read_commands
 from .test_apply import DT, write_path
 
 
@@ -37,6 +38,36 @@ def test_the_commands_are_those_of_learn_path(cli, model_file, robot_file, tmp_p
     assert expected.best_run.measured.std(axis=0).max() > 0  # the robot moved
     # learning reduced the error on the path
     assert expected.history[expected.best_iteration].criterion < expected.history[0].criterion
+
+
+def test_degrees_in_degrees_out(cli, model_file, robot_file, tmp_path):
+    path, _ = write_path(tmp_path / "path.csv", DT)
+    degrees = in_degrees(path, tmp_path / "deg.csv")
+    common = ("--robot", robot_file, "--model", model_file, "--iterations", "1", "--no-progress")
+    assert cli("learn", path, *common, "-o", tmp_path / "rad.npz", "--commands", tmp_path / "rad_c.csv", "--log", tmp_path / "rad_l.csv")[0] == 0
+    code, _, err = cli(
+        "learn", degrees, *common, "-o", tmp_path / "deg.npz", "--commands", tmp_path / "deg_c.csv", "--log", tmp_path / "deg_l.csv", "--degrees"
+    )
+    assert code == 0, err
+    np.testing.assert_allclose(np.radians(read_commands(tmp_path / "deg_c.csv")[:, 1:]), read_commands(tmp_path / "rad_c.csv")[:, 1:], rtol=0, atol=1e-12)
+    a, b = pl.io.read_log(tmp_path / "rad_l.csv"), pl.io.read_log(tmp_path / "deg_l.csv", degrees=True)
+    np.testing.assert_allclose(b.measured, a.measured, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        pl.LearnResult.load(tmp_path / "deg.npz").commands, pl.LearnResult.load(tmp_path / "rad.npz").commands, rtol=0, atol=1e-12
+    )  # rad
+
+
+def test_the_limit_notes_count_joints_from_1(cli, model_file, robot_file, tmp_path):
+    path, _ = write_path(tmp_path / "path.csv", DT)
+    code, stdout, _ = cli(
+        "learn", path, "--robot", robot_file, "--model", model_file, "-o", tmp_path / "l.npz", "--iterations", "2", "--max-deviation", "1e-5", "--no-progress"
+    )
+    assert code == 0
+    notes = [line.split("limits: ", 1)[1] for line in stdout.splitlines() if "limits: " in line]
+    assert notes and all(n.startswith("clamped ") and n.endswith(" to --max-deviation") for n in notes if "max" in n), notes
+    saved = pl.LearnResult.load(tmp_path / "l.npz")
+    library = [n for it in saved.history for n in it.limited]
+    assert notes == [note(n, dt=DT) for n in library] and any("joints [0, " in n for n in library) and not any("joints [" in n for n in notes)
 
 
 def test_a_failure_of_the_robot_exits_1_and_writes_nothing(cli, model_file, robot_file, tmp_path, monkeypatch):
@@ -81,6 +112,11 @@ def test_bad_inputs_are_one_line_errors(refused, model_file, robot_file, tmp_pat
     fast = tmp_path / "fast.toml"
     fast.write_text('[robot]\njoints = 6\ndt = 0.004\n[connection]\nkind = "sim"\n')
     assert "the robot's period is 4 ms" in refused("learn", path, "--robot", fast, "--model", model_file, "-o", out)
+    for bad in ("nan", "-1", "0"):
+        assert (
+            refused("learn", path, *common, "-o", out, "--max-deviation", bad)
+            == f"pathlearn: error: --max-deviation: expected a finite number > 0, got {float(bad)!r}\n"
+        )
     out.write_text("mine\n")
     assert "exists; use --force" in refused("learn", path, *common, "-o", out)
     assert out.read_text() == "mine\n"

@@ -5,14 +5,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ._common import columns, named, robot, writable
+from ._common import joint_path, log_file, robot, same_period, writable
 
 EPILOG = """\
 Compares the log's measured positions with the path (resampled to the robot's period; as many
 samples as the log has rows) by pl.metrics.path_errors: the joint errors and the TCP's pose, path
 and trailing errors (the robot file needs kinematics; kind = "sim" has the r3's), mean and max.
-A log whose measured angles lie well outside the robot's position limits (more than 0.05 rad) is
-refused: the wrong robot file, or a log in degrees read without --degrees.
+The log's angles and a joint path's are in rad, or in degrees with --degrees. A log whose
+measured angles lie well outside the robot's position limits (more than 0.05 rad) is refused:
+the wrong robot file, or a log in degrees read without --degrees.
 --out DIR also writes errors.json, projection.png (figure 2) and pose_error.png (figure 5); an
 existing file there is not replaced without --force.
 
@@ -64,20 +65,14 @@ def run(args) -> int:
     kinematics = getattr(bot, "kinematics", None)
     if kinematics is None:
         raise ValueError(f"--robot: {args.robot} has no [kinematics]; the path errors need the TCP")
-    with named("log"):
-        log = pl.io.read_log(args.log, degrees=args.degrees, columns=columns(args.columns))
-    if abs(log.dt - bot.dt) > 1e-12:
-        raise ValueError(f"{args.log}: rows every {log.dt * 1e3:g} ms, the robot's period is {bot.dt * 1e3:g} ms")
+    log = log_file("log", args.log, degrees=args.degrees, spec=args.columns)
+    same_period(args.log, "rows", log.dt, "the robot's period", bot.dt, source=args.robot)
     if log.n_joints != bot.n_joints:
         raise ValueError(f"{args.log}: {log.n_joints} joints (measured_1 ..), the robot of {args.robot} has {bot.n_joints}")
     _measured_inside(log, bot, args)
-    with named("--path"):
-        path = pl.io.read_path(args.path, dt=bot.dt, kinematics=kinematics, q0=getattr(bot, "home", None))
-    print(path.note)
-    q_des = path.joints
-    if q_des is None or q_des.shape != log.measured.shape:
-        shape = None if q_des is None else q_des.shape
-        raise ValueError(f"--path: {args.path} has {shape} samples (rows, joints) at {bot.dt * 1e3:g} ms, the log {log.measured.shape}")
+    q_des, _ = joint_path("--path", args.path, bot.dt, bot=bot, degrees=args.degrees, robot_file=args.robot)
+    if q_des.shape != log.measured.shape:
+        raise ValueError(f"--path: {args.path} has {q_des.shape} samples (rows, joints) at {bot.dt * 1e3:g} ms, the log {log.measured.shape}")
     errors = pl.metrics.path_errors(kinematics, q_des, log.measured)
     mean, worst = errors.table("mean"), errors.table("max")
     print(f"\nerrors of {args.log} against {args.path}:")
@@ -103,7 +98,7 @@ def add(sub, formatter) -> None:
     p.add_argument("--path", required=True, help="the desired path (.csv, .parquet or .pq): joint or Cartesian")
     p.add_argument("--robot", required=True, help="the robot description (TOML), with kinematics")
     p.add_argument("--out", default=None, help="folder for errors.json and the figures (default: print only)")
-    p.add_argument("--degrees", action="store_true", help="the log's angles are in degrees")
+    p.add_argument("--degrees", action="store_true", help="the angles of the log and of a joint path are in degrees")
     p.add_argument("--columns", default=None, metavar="SPEC", help="the log's column names, e.g. 'time=t,command=cmd_{},measured=act_{}'")
     p.add_argument("--force", action="store_true", help="overwrite the files --out writes")
     p.set_defaults(run=run)

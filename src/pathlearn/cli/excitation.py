@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ._common import robot, table_output
+from ._common import in_file_terms, robot, table_output
 
 EPILOG = """\
 Writes pl.training_motion(robot, ...) as `time, command_1..command_n` (rad; --degrees for degrees),
@@ -15,6 +15,8 @@ example:
 
 #: pl.training_motion's arguments as the command line calls them.
 FLAGS = {"period": "--period", "n_samples": "--samples", "seed": "--seed"}
+#: pl.training_motion's names of the robot's attributes as the robot file's keys.
+ROBOT_KEYS = {"robot.limits": "[limits]", "robot.resolution": "[robot].resolution", "q0": "[robot].home"}
 
 
 def run(args) -> int:
@@ -24,11 +26,13 @@ def run(args) -> int:
     bot = robot(args.robot)
     try:
         u = pl.training_motion(bot, n_samples=args.samples, period=args.period, seed=args.seed)
-    except ValueError as exc:  # told with the flag, else it is about the robot of the file
+    except ValueError as exc:  # told with the flag, else it is about the robot of the file (robot.limits: its [limits])
         name, _, rest = str(exc).partition(": ")
-        raise type(exc)(
-            f"{FLAGS[name]}: {rest.replace('multiple of dt = ', 'multiple of the robot period ')}" if name in FLAGS else f"--robot: {args.robot}: {exc}"
-        ) from None
+        if name in FLAGS:
+            text = f"{FLAGS[name]}: {rest.replace('multiple of dt = ', 'multiple of the robot period ')}"
+        else:
+            text = f"--robot: {args.robot}: {ROBOT_KEYS[name]}: {rest}" if name in ROBOT_KEYS else f"--robot: {args.robot}: {exc}"
+        raise type(exc)(in_file_terms(text)) from None
     written = pl.io.write_commands(out, u, bot.dt, degrees=args.degrees, limits=bot.limits, overwrite=args.force)
     print(f"wrote {written}: {u.shape[0]} commands of {u.shape[1]} joints every {bot.dt * 1e3:g} ms ({(u.shape[0] - 1) * bot.dt:g} s)")
     return 0
@@ -43,6 +47,6 @@ def add(sub, formatter) -> None:
     p.add_argument("--period", type=float, default=None, help="the model's period, s, a multiple of the robot's dt (default: the robot's dt)")
     p.add_argument("--samples", type=int, default=200, help="samples at --period (default 200)")
     p.add_argument("--seed", type=int, default=0, help="seed of the excitation (default 0)")
-    p.add_argument("--degrees", action="store_true", help="write the commands in degrees")
+    p.add_argument("--degrees", action="store_true", help="write the commands in degrees (default rad)")
     p.add_argument("--force", action="store_true", help="overwrite an existing output file")
     p.set_defaults(run=run)

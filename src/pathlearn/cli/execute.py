@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import itertools
 import sys
 import threading
 import time
@@ -11,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._common import command_file, named, table_output, within_limits
+from ._common import bind_error, command_file, partial_name, reading, table_output, within_limits
 
 EPILOG = """\
 COMMANDS is a command file `time, command_1..command_n` (rad; --degrees for degrees) as
@@ -22,10 +21,10 @@ kind = "rsi" or "egm" binds [connection].port and waits for the controller (its 
 program running and sending to this PC), moves to the first row and holds there briefly, then
 runs the rows.
 
-The log -o holds `time, command_i, measured_i` (rad, whatever --degrees says) and what the
-robot records besides (the sim: true_i; a controller: received, latency, late, missed,
-sequence); `pathlearn identify` and `pathlearn evaluate` read it. An existing -o is not
-replaced without --force.
+The log -o holds `time, command_i, measured_i` (rad, or degrees with --degrees, like the
+commands) and what the robot records besides (the sim: true_i; a controller: received,
+latency, late, missed, sequence); `pathlearn identify` and `pathlearn evaluate` read it (with
+--degrees too). An existing -o is not replaced without --force.
 
 A failure of the robot midway (its controller stopped the motion or fell silent) exits 1 and
 writes nothing to -o; the rows recorded until then go next to it as NAME.partial.SUFFIX (for
@@ -35,15 +34,6 @@ replaced, even with --force).
 example:
   pathlearn execute motion.csv --robot robot.toml -o log.csv
 """
-
-
-def partial_name(out: Path) -> Path:
-    """The first free name of ``out``'s partial log: ``log.partial.csv``, ``log.partial-2.csv``, ..."""
-    for i in itertools.count(1):
-        name = out.with_name(f"{out.stem}.partial{'' if i == 1 else f'-{i}'}{out.suffix}")
-        if not name.exists():
-            return name
-    raise AssertionError("unreachable")
 
 
 def _where(description) -> str:
@@ -59,38 +49,38 @@ def run(args) -> int:
 
     from ..robots.adapter import ControllerAdapter, ControllerError
 
-    with named("--robot"):
+    with reading("--robot"):
         description = pl.io.read_robot(args.robot)
     bot = description.build()
-    commands = command_file(args.commands, bot.dt, owner="the robot's period", source=args.robot, degrees=args.degrees)
-    u = commands.joints
-    assert u is not None  # a joint file
+    u, start = command_file("commands", args.commands, bot.dt, owner="the robot's period", source=args.robot, degrees=args.degrees)
     if u.shape[1] != bot.n_joints:
         raise ValueError(f"{args.commands}: {u.shape[1]} command columns (command_1 ..), the robot of {args.robot} has {bot.n_joints} joints")
-    within_limits(bot, u, file=args.commands, what="commands", column="command_{}", start=commands.start_time, degrees=args.degrees, then="; nothing was sent")
+    within_limits(bot, u, file=args.commands, what="commands", column="command_{}", start=start, degrees=args.degrees, ending="; nothing was sent")
     n = u.shape[0]
     print(f"{args.commands}: {n} rows of {u.shape[1]} joints every {bot.dt * 1e3:g} ms ({(n - 1) * bot.dt:g} s) to run on {_where(description)}")
-    adapter = isinstance(bot, ControllerAdapter)
-    session = bot if isinstance(bot, ControllerAdapter) else contextlib.nullcontext()  # with an adapter: its port released whatever happens
-    if not args.no_progress:
+    adapter = bot if isinstance(bot, ControllerAdapter) else None
+    progress = not args.no_progress
+    if progress:
         print(f"executing {n} rows on {description.name} ...", end="\n" if adapter else "", file=sys.stderr, flush=True)
     started = time.perf_counter()
     try:
-        with session, _cycles_bar(bot if adapter and not args.no_progress else None):
+        with (
+            adapter if adapter is not None else contextlib.nullcontext(),
+            _cycles_bar(adapter if progress else None),
+        ):  # an adapter's port released whatever happens
             result = bot.execute(u)
     except BaseException as exc:
-        if not args.no_progress:
+        if progress:
             print("failed" if adapter else " failed", file=sys.stderr, flush=True)
         if isinstance(exc, ControllerError) and exc.run is not None:
-            _save_partial(out, exc.run)
+            _save_partial(out, exc.run, degrees=args.degrees)
         if isinstance(exc, OSError) and adapter:  # connect() could not bind the port
-            why = str(exc.strerror or exc).removeprefix("port: ")
-            raise ValueError(f"--robot: {args.robot} ([connection].host, port): {why}") from None
+            raise bind_error(args.robot, exc) from None
         raise
-    if not args.no_progress:
+    if progress:
         print(f"{'' if adapter else ' '}done in {time.perf_counter() - started:.3g} s", file=sys.stderr, flush=True)
-    written = pl.io.write_log(out, result, overwrite=args.force)
-    print(f"wrote {written}: {result.n_samples} rows")
+    written = pl.io.write_log(out, result, degrees=args.degrees, overwrite=args.force)
+    print(f"wrote {written}: {result.n_samples} rows ({'deg' if args.degrees else 'rad'})")
     error = 1e3 * np.abs(np.asarray(result.command) - np.asarray(result.measured))
     print("  joint   mean |command - measured|   max |command - measured|   (mrad)")
     for j in range(result.n_joints):
@@ -129,12 +119,13 @@ def _cycles_bar(adapter):
         thread.join()
 
 
-def _save_partial(out: Path, recorded) -> None:
-    """Write the rows a failed run recorded next to ``out``; say where (or why not) on stderr."""
+def _save_partial(out: Path, recorded, *, degrees: bool) -> None:
+    """Write the rows a failed run recorded next to ``out`` (in degrees with ``degrees``, as
+    ``out`` would have been); say where (or why not) on stderr."""
     import pathlearn as pl
 
     try:
-        written = pl.io.write_log(partial_name(out), recorded)
+        written = pl.io.write_log(partial_name(out), recorded, degrees=degrees)
     except (OSError, ValueError) as exc:
         print(f"pathlearn: could not write the {recorded.n_samples} rows recorded before the failure: {exc}", file=sys.stderr)
         return
@@ -146,7 +137,7 @@ def add(sub, formatter) -> None:
     p.add_argument("commands", help="the command file (.csv, .parquet or .pq): time, command_1..command_n")
     p.add_argument("--robot", required=True, help="the robot description (TOML)")
     p.add_argument("-o", "--output", required=True, help="the log to write (.csv, .parquet or .pq)")
-    p.add_argument("--degrees", action="store_true", help="the commands are in degrees (the log is in rad)")
+    p.add_argument("--degrees", action="store_true", help="the commands are in degrees, and so is the log written")
     p.add_argument("--force", action="store_true", help="overwrite an existing log")
     p.add_argument("--no-progress", action="store_true", help="do not print the progress line on stderr")
     p.set_defaults(run=run)

@@ -5,13 +5,14 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..io import FORMATS
-from ._common import command_file, named, npz_output, robot
+from ._common import as_flags, command_file, joint_path, npz_output, reading, robot, same_period
 
 EPILOG = """\
-Give pairs PATH LEARNED: a path (joint `time, q_1..q_n` in rad, or Cartesian `time, x, y, z[, qw,
-qx, qy, qz]` with --robot for its kinematics), resampled to the model's command period, and what
-was learned for it: the .npz of `pathlearn learn` (its best commands), or a command file `time,
-command_1..command_n` (rad) at that period, of as many rows. Writes
+Give pairs PATH LEARNED: a path (joint `time, q_1..q_n` in rad, or degrees with --degrees; or
+Cartesian `time, x, y, z[, qw, qx, qy, qz]` with --robot for its kinematics), resampled to the
+model's command period, and what was learned for it: the .npz of `pathlearn learn` (its best
+commands), or a command file `time, command_1..command_n` (rad, or degrees with --degrees) at
+that period, of as many rows. With --robot the paths are checked against its limits. Writes
 pl.Feedforward(n_w=...).fit(paths, learned, model=...) with Feedforward.save.
 
 example:
@@ -20,46 +21,51 @@ example:
 
 
 def run(args) -> int:
+    from .._validation import as_count, as_positive
+
     out = npz_output("-o", args.output, args.force)
     if len(args.pairs) % 2:
         raise ValueError(f"expected pairs PATH LEARNED, got {len(args.pairs)} file name{'' if len(args.pairs) == 1 else 's'}")
+    n_w = as_count("--n-w", args.n_w, minimum=1)
+    prior_std = as_positive("--prior-std", args.prior_std)
     import pathlearn as pl
 
-    with named("--model"):
+    with reading("--model"):
         model = pl.JointModels.load(args.model)
     dt = model.command_dt
     bot = None if args.robot is None else robot(args.robot)
-    if bot is not None and abs(bot.dt - dt) > 1e-12:
-        raise ValueError(f"--model: {args.model} was identified from commands every {dt * 1e3:g} ms, the robot's period is {bot.dt * 1e3:g} ms")
+    if bot is not None:
+        same_period(f"--model: {args.model}", "identified from commands", dt, "the robot's period", bot.dt, source=args.robot)
     paths, learned = [], []
     for path_name, learned_name in zip(args.pairs[::2], args.pairs[1::2]):
-        with named("path"):
-            path = pl.io.read_path(path_name, dt=dt, kinematics=getattr(bot, "kinematics", None), q0=getattr(bot, "home", None))
-        print(path.note)
-        if path.joints is None:
-            raise ValueError(f"{path_name}: a Cartesian path needs a robot file with kinematics (--robot)")
-        commands = _learned_commands(learned_name, dt)
-        if commands.shape != path.joints.shape:
-            raise ValueError(f"{learned_name}: {commands.shape} commands (rows, joints), expected {path.joints.shape} like {path_name} at {dt * 1e3:g} ms")
-        paths.append(path.joints)
+        q, _ = joint_path("path", path_name, dt, bot=bot, degrees=args.degrees, robot_file=args.robot)
+        commands = _learned_commands(learned_name, q, path_name, dt, args)
+        paths.append(q)
         learned.append(commands)
-    ff = pl.Feedforward(n_w=args.n_w, prior_std=args.prior_std).fit(paths, learned, model=model)
+    try:
+        ff = pl.Feedforward(n_w=n_w, prior_std=prior_std).fit(paths, learned, model=model)
+    except ValueError as exc:
+        raise as_flags(exc, {"n_w": "--n-w", "prior_std": "--prior-std"}) from None
     written = ff.save(out)
     print(f"fitted {ff.r_.shape[0]} joints, {ff.r_.shape[1]} taps each, on {len(paths)} path{'' if len(paths) == 1 else 's'}; wrote {written}")
     return 0
 
 
-def _learned_commands(name: str, dt: float):
-    """The best commands of a LearnResult file (``.npz``) or a command table, at ``dt`` s."""
+def _learned_commands(name: str, q, path_name: str, dt: float, args):
+    """The commands learned for the path ``q`` (of file ``path_name``) at ``dt`` s: the best
+    commands of a LearnResult file, or a command table's."""
     import pathlearn as pl
 
-    if Path(name).suffix.lower() not in FORMATS:  # a LearnResult: name.npz, or name itself
-        with named("learned"):
+    if Path(name).suffix.lower() in FORMATS:
+        commands, _ = command_file("learned", name, dt, owner="the model's command period", source=args.model, degrees=args.degrees)
+    else:  # a LearnResult: name.npz, or name itself
+        with reading("learned"):
             result = pl.LearnResult.load(name)
-        if abs(result.best_run.dt - dt) > 1e-12:
-            raise ValueError(f"{name}: learned with commands every {result.best_run.dt * 1e3:g} ms, the model's command period is {dt * 1e3:g} ms")
-        return result.commands
-    return command_file(name, dt, owner="the model's command period", flag="learned").joints
+        same_period(name, "learned with commands", result.best_run.dt, "the model's command period", dt, source=args.model)
+        commands = result.commands
+    if commands.shape != q.shape:
+        raise ValueError(f"{name}: {commands.shape} commands (rows, joints), expected {q.shape} like {path_name} at {dt * 1e3:g} ms")
+    return commands
 
 
 def add(sub, formatter) -> None:
@@ -71,9 +77,10 @@ def add(sub, formatter) -> None:
         help="a path file and what was learned for it (.npz of pathlearn learn, or a command file); more pairs may follow",
     )
     p.add_argument("--model", required=True, help="the identified model (JointModels.save, .npz)")
-    p.add_argument("--robot", default=None, help="the robot description (TOML), for Cartesian paths and a check of the period")
+    p.add_argument("--robot", default=None, help="the robot description (TOML), for Cartesian paths, the limits and a check of the period")
     p.add_argument("--n-w", type=int, default=7, help="taps of the filter per joint (default 7)")
     p.add_argument("--prior-std", type=float, default=1.0, help="prior standard deviation of the coefficients (default 1.0)")
     p.add_argument("-o", "--output", required=True, help="the filter file to write (.npz appended if missing)")
+    p.add_argument("--degrees", action="store_true", help="the angles of the joint paths and command files are in degrees (a learn .npz is in rad)")
     p.add_argument("--force", action="store_true", help="overwrite an existing output file")
     p.set_defaults(run=run)

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import re
 import sys
 import warnings
 
-from ._common import columns, named, npz_output
+from ._common import in_file_terms, log_file, npz_output
 
 EPILOG = """\
 The log holds `time, command_1..command_n, measured_1..measured_n` (rad; --degrees for degrees;
@@ -19,7 +20,7 @@ example:
   pathlearn identify log.csv -o model.npz --period 0.016
 """
 
-#: The orders' flags: (flag, attribute, pl.identify's argument, smallest value).
+#: The orders' flags: (flag, pl.identify's argument (also the attribute of the parsed args), smallest value).
 ORDERS = (("--n-g", "n_g", 1), ("--n-t", "n_t", 0), ("--max-n-g", "max_n_g", 1), ("--max-n-t", "max_n_t", 0))
 #: pl.identify's argument names as the command line calls them.
 FLAGS = {"period": "--period", **{name: flag for flag, name, _ in ORDERS}}
@@ -41,15 +42,23 @@ def orders(args) -> dict:
     return given
 
 
-def _told(exc: ValueError, log: str) -> ValueError:
-    """pl.identify's error in the command line's terms: the flag, or the log it is about."""
+def in_cli_terms(exc: ValueError, log: str) -> ValueError:
+    """pl.identify's error in the command line's terms: its argument as the flag, or the log it is
+    about (its ``u`` and ``y`` are the log's commands and measured positions), joints from 1."""
     name, _, rest = str(exc).partition(": ")
     if name in FLAGS:
-        return ValueError(f"{FLAGS[name]}: {rest.replace('multiple of dt = ', 'multiple of the log period ')}")
-    text = f"{log}: {exc}"
+        return ValueError(f"{FLAGS[name]}: {in_file_terms(rest).replace('multiple of dt = ', 'multiple of the log period ')}")
+    failed = re.fullmatch(r"g\[(\d+)\]: tap \d+ is (\S+) \(expected a finite number\)", str(exc))
+    if failed:  # the estimate itself is not finite: data far beyond any robot's angles
+        j = int(failed.group(1)) + 1
+        return ValueError(
+            f"{log}: the model of joint {j} could not be estimated (its impulse response came out {failed.group(2)}); "
+            f"check that command_{j} and measured_{j} hold angles of the same unit and a plausible size"
+        )
+    text = in_file_terms(rest if name in ("u", "y") else str(exc))
     if "too few samples for the model order" in text:
         text += "; record a longer log, or search smaller orders (--max-n-t, --max-n-g)"
-    return ValueError(text)
+    return ValueError(f"{log}: {text}")
 
 
 def top_of_search(model) -> list[str]:
@@ -77,18 +86,17 @@ def run(args) -> int:
     out = npz_output("-o", args.output, args.force)
     import pathlearn as pl
 
-    with named("log"):
-        log = pl.io.read_log(args.log, degrees=args.degrees, columns=columns(args.columns))
+    log = log_file("log", args.log, degrees=args.degrees, spec=args.columns)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
             model = pl.identify(log.command, log.measured, period=args.period, **given)
         except ValueError as exc:
-            raise _told(exc, args.log) from None
+            raise in_cli_terms(exc, args.log) from None
     for warning in caught:  # pl.identify's own top-of-search warnings are told by top_of_search, with the flags
         text = str(warning.message)
         if not text.startswith("identify: joints "):
-            print(f"pathlearn: warning: {' '.join(text.split())}", file=sys.stderr)
+            print(f"pathlearn: warning: {in_file_terms(' '.join(text.split()))}", file=sys.stderr)
     for line in top_of_search(model):
         print(f"pathlearn: warning: {line}", file=sys.stderr)
     written = model.save(out)

@@ -4,38 +4,49 @@ from __future__ import annotations
 
 import sys
 
-from ._common import joint_path, named, npz_output, robot, table_output
+from ._common import as_flags, joint_path, note, npz_output, reading, robot, same_period, table_output
 
 EPILOG = """\
 Runs pl.learn_path(robot, path, model, ...) on the robot of the file (kind = "sim": the simulated
-r3) and writes the whole result with LearnResult.save: every run, the history and the best
-commands, the LEARNED file `pathlearn fit` takes. --commands also writes the best commands as
-`time, command_1..command_n` (rad) for a controller that replays files, --log that run's log
-(`time, command_i, measured_i`). A failure of the robot (its controller stopped, fell silent)
-exits 1; the runs done until then are still written to the -o file.
+r3) and writes the whole result with LearnResult.save: every run,
+the history and the best commands, the LEARNED file `pathlearn fit` takes. The path is a joint
+path (`time, q_1..q_n`, rad; --degrees for degrees) or a Cartesian one (`time, x, y, z[, qw, qx,
+qy, qz]`, through the robot file's kinematics). --commands also writes the best commands as
+`time, command_1..command_n` for a controller that replays files, --log that run's log (`time,
+command_i, measured_i`), both in rad or, with --degrees, in degrees (the -o file is in rad).
+
+A failure of the robot (its controller stopped, fell silent) exits 1; the runs done until then
+are still written to the -o file.
 
 example:
   pathlearn learn path.csv --robot robot.toml --model model.npz -o learned.npz --iterations 10
 """
 
+#: pl.learn_path's arguments as the command line calls them.
+FLAGS = {"iterations": "--iterations", "max_deviation": "--max-deviation"}
+
 
 def run(args) -> int:
+    from .._validation import as_positive
+
     out = npz_output("-o", args.output, args.force)
-    tables = {flag: table_output(flag, name, args.force) for flag, name in (("--commands", args.commands), ("--log", args.log)) if name is not None}
+    tables = {option: table_output(option, name, args.force) for option, name in (("--commands", args.commands), ("--log", args.log)) if name is not None}
     if len(tables) == 2 and tables["--commands"].resolve() == tables["--log"].resolve():
         raise ValueError("--log: the same file as --commands")
     if args.iterations < 1:
         raise ValueError(f"--iterations: expected a number >= 1, got {args.iterations}")
+    as_positive("--max-deviation", args.max_deviation)
     import pathlearn as pl
 
     bot = robot(args.robot)
-    with named("--model"):
+    with reading("--model"):
         model = pl.JointModels.load(args.model)
-    if abs(model.command_dt - bot.dt) > 1e-12:
-        raise ValueError(f"--model: {args.model} was identified from commands every {model.command_dt * 1e3:g} ms, the robot's period is {bot.dt * 1e3:g} ms")
-    q_des = joint_path(args.path, bot, degrees=args.degrees, robot_file=args.robot)
+    same_period(f"--model: {args.model}", "identified from commands", model.command_dt, "the robot's period", bot.dt, source=args.robot)
+    q_des, path = joint_path("path", args.path, bot.dt, bot=bot, degrees=args.degrees, robot_file=args.robot)
     try:
         result = pl.learn_path(bot, q_des, model, iterations=args.iterations, max_deviation=args.max_deviation, progress=not args.no_progress)
+    except ValueError as exc:
+        raise as_flags(exc, {**FLAGS, "q_des": f"{args.path}: the path"}) from None
     except (RuntimeError, KeyboardInterrupt) as exc:
         partial = getattr(exc, "learned", None)
         if partial is not None:  # the runs so far are kept; main reports the failure (exit 1)
@@ -44,14 +55,14 @@ def run(args) -> int:
     for it in result.history:
         mark = "*" if it.index == result.best_iteration else ("accepted" if it.accepted else "")
         print(f"  run {it.index:3d}  criterion {it.criterion:12.4g}  mean |e| {1e3 * float(it.joint_mean.mean()):9.4f} mrad  {mark}")
-        for note in it.limited:
-            print(f"           limits: {note}")
-    print(f"{result.stop_reason}; best run {result.best_iteration} of {result.n_iterations}")
+        for text in it.limited:
+            print(f"           limits: {note(text, dt=bot.dt, start=path.start_time)}")
+    print(f"{note(result.stop_reason, dt=bot.dt, start=path.start_time)}; best run {result.best_iteration} of {result.n_iterations}")
     print(f"wrote {result.save(out)}")
     if "--commands" in tables:
-        print(f"wrote {pl.io.write_commands(tables['--commands'], result.commands, bot.dt, limits=bot.limits, overwrite=args.force)}")
+        print(f"wrote {pl.io.write_commands(tables['--commands'], result.commands, bot.dt, degrees=args.degrees, limits=bot.limits, overwrite=args.force)}")
     if "--log" in tables:
-        print(f"wrote {pl.io.write_log(tables['--log'], result.best_run, overwrite=args.force)}")
+        print(f"wrote {pl.io.write_log(tables['--log'], result.best_run, degrees=args.degrees, overwrite=args.force)}")
     return 0
 
 
@@ -65,7 +76,9 @@ def add(sub, formatter) -> None:
     p.add_argument("--log", default=None, help="also write the best run's log here (.csv, .parquet or .pq)")
     p.add_argument("--iterations", type=int, default=20, help="largest number of executions after the first (default 20)")
     p.add_argument("--max-deviation", type=float, default=0.2, help="largest |command - path|, rad (default 0.2)")
-    p.add_argument("--degrees", action="store_true", help="the joint path's angles are in degrees")
+    p.add_argument(
+        "--degrees", action="store_true", help="the joint path's angles are in degrees, and so are the tables --commands and --log write (-o stays in rad)"
+    )
     p.add_argument("--no-progress", action="store_true", help="do not show a progress bar")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.set_defaults(run=run)
