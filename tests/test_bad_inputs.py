@@ -899,6 +899,12 @@ CASES = [
         named("five.csv") + r"\(40, 5\) commands",
     ),
     (
+        "cli fit learned for another path",
+        lambda: cli("fit", f("path.csv"), f("learned_other.npz"), "--model", f("model.npz"), "-o", f("ff_out.npz")),
+        CliError,
+        named("learned_other.npz") + r"learned another path than .*path.csv: .* differs from it by up to 0.01 rad \(time [\d.]+ s, joint 2\)",
+    ),
+    (
         "cli fit n_w",
         lambda: cli("fit", f("path.csv"), f("motion.csv"), "--model", f("model.npz"), "-o", f("ff_out.npz"), "--n-w", "0"),
         CliError,

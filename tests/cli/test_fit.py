@@ -59,6 +59,21 @@ def test_degrees_in_degrees_give_the_same_filter(cli, learned, tmp_path):
     np.testing.assert_allclose(pl.Feedforward.load(tmp_path / "deg.npz").r_, pl.Feedforward.load(tmp_path / "rad.npz").r_, rtol=1e-6, atol=1e-9)
 
 
+def test_a_learned_file_must_belong_to_its_path(refused, learned, tmp_path):
+    _, model_file, pairs, paths, _ = learned
+    out = tmp_path / "ff.npz"
+    other = pairs[2]  # the second path (another amplitude), given with the first path's result
+    err = refused("fit", other, pairs[1], "--model", model_file, "-o", out)
+    assert err.startswith(
+        f"pathlearn: error: {pairs[1]}: learned another path than {other}: the path it learned (its first run's commands) differs from it by up to "
+    )
+    assert "rad (time " in err and ", joint " in err and err.endswith("give each path with what was learned for it\n")
+    degrees = in_degrees(Path(pairs[0]), tmp_path / "deg.csv")
+    err = refused("fit", degrees, pairs[1], "--model", model_file, "-o", out)
+    assert err.endswith(f"; in degrees {degrees} would be that path: if it is in degrees, use --degrees\n")
+    assert not out.exists()
+
+
 def test_bad_numbers_name_their_flags(refused, learned, tmp_path):
     _, model_file, pairs, _, _ = learned
     out = tmp_path / "ff.npz"

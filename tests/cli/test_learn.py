@@ -81,23 +81,35 @@ def test_a_failure_of_the_robot_exits_1_and_writes_nothing(cli, model_file, robo
     assert not (tmp_path / "l.npz").exists()  # it failed on the first run: nothing to keep
 
 
-def test_a_failure_after_some_runs_keeps_them(cli, model_file, robot_file, tmp_path, monkeypatch):
+def test_a_failure_after_some_runs_keeps_them_beside_the_output(cli, model_file, robot_file, tmp_path, monkeypatch):
     original, calls = pl.sim.ManutecR3.execute, []
 
     def execute(self, commands):
         calls.append(1)
-        if len(calls) == 3:
+        if len(calls) % 3 == 0:
             raise ControllerError("the controller fell silent")
         return original(self, commands)
 
     monkeypatch.setattr(pl.sim.ManutecR3, "execute", execute)
     path, q = write_path(tmp_path / "path.csv", DT)
-    code, _, err = cli("learn", path, "--robot", robot_file, "--model", model_file, "-o", tmp_path / "l.npz", "--iterations", "5", "--no-progress")
-    assert code == 1 and err.splitlines()[-1] == "pathlearn: error: the robot failed: the controller fell silent"
-    assert "the 2 runs done before the failure" in err
-    kept = pl.LearnResult.load(tmp_path / "l.npz")
-    assert len(kept.runs) == 2 and kept.stop_reason == "stopped: ControllerError: the controller fell silent"
-    np.testing.assert_array_equal(kept.runs[0].command, q)
+    out = tmp_path / "l.npz"
+    for partial in ("l.partial.npz", "l.partial-2.npz"):  # like execute's partial logs: never replaced, not even with --force
+        code, _, err = cli("learn", path, "--robot", robot_file, "--model", model_file, "-o", out, "--iterations", "5", "--no-progress", "--force")
+        assert code == 1
+        assert err.splitlines() == [
+            f"pathlearn: the 2 runs done before the failure are in {tmp_path / partial}",
+            "pathlearn: error: the robot failed: the controller fell silent",
+        ]
+        kept = pl.LearnResult.load(tmp_path / partial)
+        assert len(kept.runs) == 2 and kept.stop_reason == "stopped: ControllerError: the controller fell silent"
+        np.testing.assert_array_equal(kept.runs[0].command, q)
+    assert not out.exists()  # nothing to -o
+    monkeypatch.setattr(pl.sim.ManutecR3, "execute", original)
+    code, _, err = cli("fit", path, tmp_path / "l.partial.npz", "--model", model_file, "-o", tmp_path / "ff.npz")
+    assert code == 0
+    assert err == (
+        f"pathlearn: warning: {tmp_path / 'l.partial.npz'}: learning was stopped: ControllerError: the controller fell silent; fitting to its best run so far\n"
+    )
 
 
 def test_bad_inputs_are_one_line_errors(refused, model_file, robot_file, tmp_path):

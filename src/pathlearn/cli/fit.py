@@ -2,22 +2,29 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
+import numpy as np
+
 from ..io import FORMATS
-from ._common import as_flags, command_file, joint_path, npz_output, reading, robot, same_period
+from ._common import as_flags, command_file, in_file_terms, joint_path, note, npz_output, reading, robot, same_period
 
 EPILOG = """\
 Give pairs PATH LEARNED: a path (joint `time, q_1..q_n` in rad, or degrees with --degrees; or
 Cartesian `time, x, y, z[, qw, qx, qy, qz]` with --robot for its kinematics), resampled to the
 model's command period, and what was learned for it: the .npz of `pathlearn learn` (its best
-commands), or a command file `time, command_1..command_n` (rad, or degrees with --degrees) at
-that period, of as many rows. With --robot the paths are checked against its limits. Writes
-pl.Feedforward(n_w=...).fit(paths, learned, model=...) with Feedforward.save.
+commands; it must have learned this path), or a command file `time, command_1..command_n` (rad,
+or degrees with --degrees) at that period, of as many rows. With --robot the paths are checked
+against its limits. Writes pl.Feedforward(n_w=...).fit(paths, learned, model=...) with
+Feedforward.save.
 
 example:
   pathlearn fit path.csv learned.npz --model model.npz -o ff.npz
 """
+
+#: rad: a LearnResult learned the path read when its first commands (the path itself) are this close to it.
+SAME_PATH = 1e-9
 
 
 def run(args) -> int:
@@ -38,8 +45,8 @@ def run(args) -> int:
         same_period(f"--model: {args.model}", "identified from commands", dt, "the robot's period", bot.dt, source=args.robot)
     paths, learned = [], []
     for path_name, learned_name in zip(args.pairs[::2], args.pairs[1::2]):
-        q, _ = joint_path("path", path_name, dt, bot=bot, degrees=args.degrees, robot_file=args.robot)
-        commands = _learned_commands(learned_name, q, path_name, dt, args)
+        q, path = joint_path("path", path_name, dt, bot=bot, degrees=args.degrees, robot_file=args.robot)
+        commands = _learned_commands(learned_name, q, path_name, path.start_time, dt, args)
         paths.append(q)
         learned.append(commands)
     try:
@@ -51,21 +58,45 @@ def run(args) -> int:
     return 0
 
 
-def _learned_commands(name: str, q, path_name: str, dt: float, args):
-    """The commands learned for the path ``q`` (of file ``path_name``) at ``dt`` s: the best
-    commands of a LearnResult file, or a command table's."""
+def _learned_commands(name: str, q, path_name: str, start: float, dt: float, args):
+    """The commands learned for the path ``q`` (of file ``path_name``, first time ``start``) at
+    ``dt`` s: the best commands of a LearnResult file (its first run must be ``q``), or a command
+    table's."""
     import pathlearn as pl
 
     if Path(name).suffix.lower() in FORMATS:
         commands, _ = command_file("learned", name, dt, owner="the model's command period", source=args.model, degrees=args.degrees)
+        learned_for = None  # a table does not say which path it was learned for
     else:  # a LearnResult: name.npz, or name itself
         with reading("learned"):
             result = pl.LearnResult.load(name)
         same_period(name, "learned with commands", result.best_run.dt, "the model's command period", dt, source=args.model)
-        commands = result.commands
+        if result.stop_reason.startswith("stopped:"):
+            print(f"pathlearn: warning: {name}: learning was {note(result.stop_reason, dt=dt, start=start)}; fitting to its best run so far", file=sys.stderr)
+        commands, learned_for = result.commands, np.asarray(result.runs[0].command)
     if commands.shape != q.shape:
         raise ValueError(f"{name}: {commands.shape} commands (rows, joints), expected {q.shape} like {path_name} at {dt * 1e3:g} ms")
+    if learned_for is not None:
+        _same_path(name, learned_for, path_name, np.asarray(q), start, dt, args.degrees)
     return commands
+
+
+def _same_path(name: str, learned_for, path_name: str, q, start: float, dt: float, degrees: bool) -> None:
+    """Refuse a LearnResult ``name`` that learned another path than ``q`` (of ``path_name``): its
+    first run's commands are the path it learned."""
+    difference = np.abs(learned_for - q)
+    if difference.max() <= SAME_PATH:
+        return
+    k, j = (int(i) for i in np.unravel_index(np.argmax(difference), difference.shape))
+    text = in_file_terms(
+        f"{name}: learned another path than {path_name}: the path it learned (its first run's commands) differs from it by up to "
+        f"{difference[k, j]:.3g} rad (sample {k}, joint {j}); give each path with what was learned for it",
+        dt=dt,
+        start=start,
+    )
+    if not degrees and np.abs(learned_for - np.radians(q)).max() <= 1e-6:
+        text += f"; in degrees {path_name} would be that path: if it is in degrees, use --degrees"
+    raise ValueError(text)
 
 
 def add(sub, formatter) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from ._common import as_flags, joint_path, note, npz_output, reading, robot, same_period, table_output
+from ._common import as_flags, joint_path, note, npz_output, partial_name, reading, robot, same_period, table_output
 
 EPILOG = """\
 Runs pl.learn_path(robot, path, model, ...) on the robot of the file (kind = "sim": the simulated
@@ -15,8 +15,9 @@ qy, qz]`, through the robot file's kinematics). --commands also writes the best 
 `time, command_1..command_n` for a controller that replays files, --log that run's log (`time,
 command_i, measured_i`), both in rad or, with --degrees, in degrees (the -o file is in rad).
 
-A failure of the robot (its controller stopped, fell silent) exits 1; the runs done until then
-are still written to the -o file.
+A failure of the robot (its controller stopped, fell silent) exits 1 and writes nothing to -o;
+the runs done until then go next to it as NAME.partial.npz (for -o learned.npz:
+learned.partial.npz, or learned.partial-2.npz, ... if that exists: never replaced).
 
 example:
   pathlearn learn path.csv --robot robot.toml --model model.npz -o learned.npz --iterations 10
@@ -49,8 +50,8 @@ def run(args) -> int:
         raise as_flags(exc, {**FLAGS, "q_des": f"{args.path}: the path"}) from None
     except (RuntimeError, KeyboardInterrupt) as exc:
         partial = getattr(exc, "learned", None)
-        if partial is not None:  # the runs so far are kept; main reports the failure (exit 1)
-            print(f"pathlearn: the {len(partial.runs)} runs done before the failure: {partial.save(out)}", file=sys.stderr)
+        if partial is not None:  # the runs so far are kept beside -o; main reports the failure (exit 1)
+            _save_partial(out, partial)
         raise
     for it in result.history:
         mark = "*" if it.index == result.best_iteration else ("accepted" if it.accepted else "")
@@ -64,6 +65,16 @@ def run(args) -> int:
     if "--log" in tables:
         print(f"wrote {pl.io.write_log(tables['--log'], result.best_run, degrees=args.degrees, overwrite=args.force)}")
     return 0
+
+
+def _save_partial(out, partial) -> None:
+    """Write the runs a failed learning did next to ``out``; say where (or why not) on stderr."""
+    try:
+        written = partial.save(partial_name(out))
+    except (OSError, ValueError) as exc:
+        print(f"pathlearn: could not write the {len(partial.runs)} runs done before the failure: {exc}", file=sys.stderr)
+        return
+    print(f"pathlearn: the {len(partial.runs)} runs done before the failure are in {written}", file=sys.stderr)
 
 
 def add(sub, formatter) -> None:
