@@ -34,6 +34,7 @@ def test_the_round_trip_gives_the_model_of_pl_identify(cli, recorded, tmp_path):
     log, run = recorded
     code, out, _ = cli("identify", log, "-o", tmp_path / "model", "--period", "0.016")
     assert code == 0 and "joint 6: dead time n_t =" in out
+    assert "rows of 6 joints every 8 ms; model at 16 ms from every 2nd row" in out  # the rows it uses
     model = pl.JointModels.load(tmp_path / "model.npz")  # .npz appended
     assert_same_model(model, pl.identify(run.command, run.measured, period=0.016))
     assert model.dt == 0.016 and model.command_dt == 0.008

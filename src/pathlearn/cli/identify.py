@@ -100,11 +100,19 @@ def run(args) -> int:
     for line in top_of_search(model):
         print(f"pathlearn: warning: {line}", file=sys.stderr)
     written = model.save(out)
-    print(f"{args.log}: {log.n_samples} rows of {log.n_joints} joints every {log.dt * 1e3:g} ms; model at {model.dt * 1e3:g} ms")
+    stride = round(model.dt / log.dt)
+    rows = "from every row" if stride == 1 else f"from every {_ordinal(stride)} row"
+    print(f"{args.log}: {log.n_samples} rows of {log.n_joints} joints every {log.dt * 1e3:g} ms; model at {model.dt * 1e3:g} ms {rows}")
     for j in range(log.n_joints):
         print(f"  joint {j + 1}: dead time n_t = {model.n_t[j]}, taps n_g = {model.n_g[j]}, residual {model.noise_std[j]:.3g} rad")
     print(f"wrote {written}")
     return 0
+
+
+def _ordinal(n: int) -> str:
+    """``2nd``, ``3rd``, ``4th``, ``11th``, ``21st``, ..."""
+    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
 
 
 def add(sub, formatter) -> None:
