@@ -40,6 +40,7 @@ def test_the_log_holds_what_the_robot_of_the_file_measured(cli, robot_file, comm
     np.testing.assert_array_equal(log.measured, expected.measured)
     np.testing.assert_array_equal(log.true, expected.true)
     assert log.dt == DT and np.abs(log.measured - u).max() > 1e-3  # the robot lags its commands
+    assert "how the robot tracked its commands (the path's errors are pathlearn evaluate's, against the path):" in stdout
     error = 1e3 * np.abs(u - expected.measured)
     rows = [line.split() for line in stdout.splitlines() if line.startswith("  ") and line.split()[0].isdigit()]
     assert [int(r[0]) for r in rows] == [1, 2, 3, 4, 5, 6]
@@ -145,7 +146,7 @@ def test_a_failure_of_the_robot_exits_1_and_keeps_the_rows_recorded(cli, robot_f
 
 def test_help_ends_with_an_example(help_text):
     text = help_text("execute")
-    assert "log.partial.csv" in text and "--no-progress" in text
+    assert "log.partial.csv" in text and "--no-progress" in text and "waits up to 10 s" in text
     lines = text.rstrip().splitlines()
     assert lines[-2] == "example:" and lines[-1] == "  pathlearn execute motion.csv --robot robot.toml -o log.csv"
 
@@ -209,7 +210,8 @@ def test_through_a_controller_progress_counts_the_cycles_answered(cli, tmp_path)
         code, _, err = cli("execute", file, "--robot", robot_file, "-o", tmp_path / "log.csv")
     assert code == 0, err
     lines = err.splitlines()
-    assert lines[0] == "executing 300 rows on kr ..." and lines[-1].startswith("done in ")
+    assert lines[0] == f"waiting up to 10 s for the controller's first packet on UDP 127.0.0.1:{port}"  # said before the wait
+    assert lines[1] == "executing 300 rows on kr ..." and lines[-1].startswith("done in ")
     assert "controller cycles answered" in err
 
 

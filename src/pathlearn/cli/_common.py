@@ -89,6 +89,11 @@ def partial_name(out: Path) -> Path:
     raise AssertionError("unreachable")
 
 
+def connecting(adapter) -> str:
+    """What the command line says before it connects to a controller (it may wait that long)."""
+    return f"waiting up to {adapter.connect_timeout:g} s for the controller's first packet on UDP {adapter.host}:{adapter.port}"
+
+
 def bind_error(robot_file: str, exc: OSError) -> ValueError:
     """A controller adapter that could not bind its port: the robot file's [connection] is wrong."""
     why = str(exc.strerror or exc).removeprefix("port: ")

@@ -10,21 +10,23 @@ from pathlib import Path
 
 import numpy as np
 
-from ._common import bind_error, command_file, partial_name, reading, table_output, within_limits
+from ._common import bind_error, command_file, connecting, partial_name, reading, table_output, within_limits
 
 EPILOG = """\
 COMMANDS is a command file `time, command_1..command_n` (rad; --degrees for degrees) as
 `pathlearn excitation`, `apply` and `learn --commands` write it, one row every robot period: a file at
 another period is refused, not resampled. The commands are checked against the robot file's
 limits before anything moves, then sent one row per cycle: kind = "sim" runs the simulated r3;
-kind = "rsi" or "egm" binds [connection].port and waits for the controller (its RSI or EGM
-program running and sending to this PC), moves to the first row and holds there briefly, then
-runs the rows.
+kind = "rsi" or "egm" binds [connection].port and waits up to 10 s for the controller's first
+packet (its RSI or EGM program running and sending to this PC; the wait is said on stderr),
+moves to the first row and holds there briefly, then runs the rows.
 
 The log -o holds `time, command_i, measured_i` (rad, or degrees with --degrees, like the
 commands) and what the robot records besides (the sim: true_i; a controller: received,
 latency, late, missed, sequence); `pathlearn identify` and `pathlearn evaluate` read it (with
---degrees too). An existing -o is not replaced without --force.
+--degrees too). An existing -o is not replaced without --force. The summary printed is how the
+robot tracked its commands, |command - measured|: for corrected commands that is not the path's
+error, which `pathlearn evaluate` gives against the path.
 
 A failure of the robot midway (its controller stopped the motion or fell silent) exits 1 and
 writes nothing to -o; the rows recorded until then go next to it as NAME.partial.SUFFIX (for
@@ -60,6 +62,8 @@ def run(args) -> int:
     print(f"{args.commands}: {n} rows of {u.shape[1]} joints every {bot.dt * 1e3:g} ms ({(n - 1) * bot.dt:g} s) to run on {_where(description)}")
     adapter = bot if isinstance(bot, ControllerAdapter) else None
     progress = not args.no_progress
+    if adapter is not None and progress:
+        print(connecting(adapter), file=sys.stderr, flush=True)
     if progress:
         print(f"executing {n} rows on {description.name} ...", end="\n" if adapter else "", file=sys.stderr, flush=True)
     started = time.perf_counter()
@@ -82,6 +86,7 @@ def run(args) -> int:
     written = pl.io.write_log(out, result, degrees=args.degrees, overwrite=args.force)
     print(f"wrote {written}: {result.n_samples} rows ({'deg' if args.degrees else 'rad'})")
     error = 1e3 * np.abs(np.asarray(result.command) - np.asarray(result.measured))
+    print("how the robot tracked its commands (the path's errors are pathlearn evaluate's, against the path):")
     print("  joint   mean |command - measured|   max |command - measured|   (mrad)")
     for j in range(result.n_joints):
         print(f"  {j + 1:5d}   {error[:, j].mean():24.4f}   {error[:, j].max():23.4f}")
@@ -139,5 +144,5 @@ def add(sub, formatter) -> None:
     p.add_argument("-o", "--output", required=True, help="the log to write (.csv, .parquet or .pq)")
     p.add_argument("--degrees", action="store_true", help="the commands are in degrees, and so is the log written")
     p.add_argument("--force", action="store_true", help="overwrite an existing log")
-    p.add_argument("--no-progress", action="store_true", help="do not print the progress line on stderr")
+    p.add_argument("--no-progress", action="store_true", help="do not print the progress line (nor the wait for a controller's first packet) on stderr")
     p.set_defaults(run=run)
