@@ -53,14 +53,13 @@ def test_the_tutorial_runs_as_written(kind, tmp_path, monkeypatch, capsys):
         robot_file.write_text(text.replace('kind = "sim"', f'kind = "{kind}"\nport = {port}\nhost = "127.0.0.1"'))
     description = pl.io.read_robot(folder / "robot.toml")
     assert description.kind == kind
+    assert description.home is not None and abs(description.home - pl.sim.ManutecR3().home).max() < 1e-12
     controller = {"rsi": RsiController, "egm": EgmController}.get(kind)
     for argv in tutorial_commands():
         if controller is not None and argv[0] == "learn":
             argv = [*argv, "--iterations", "6"]  # a controller session is slower than the sim
-        # the controller's r3 starts at the file's home, as the robot would stand there
-        running = (
-            controller(pl.sim.ManutecR3(dt=description.dt), port, start=pl.load_robot("robot.toml").home) if controller and argv[0] in MOVING else nullcontext()
-        )
+        # the controller's r3 starts at its own home, which is the file's (the controller verb cannot set another start)
+        running = controller(pl.sim.ManutecR3(dt=description.dt), port) if controller and argv[0] in MOVING else nullcontext()
         with running:
             code = main(argv)
         captured = capsys.readouterr()

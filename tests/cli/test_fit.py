@@ -139,4 +139,4 @@ def test_a_robot_with_a_home_and_no_kinematics_checks_the_limits(cli, refused, l
 
 def test_help_ends_with_an_example(help_text):
     lines = help_text("fit").rstrip().splitlines()
-    assert lines[-2] == "example:" and lines[-1].startswith("  pathlearn fit path.csv learned.npz")
+    assert lines[-2] == "example:" and lines[-1] == "  pathlearn fit path.csv learned.npz --model model.npz --robot robot.toml -o ff.npz"

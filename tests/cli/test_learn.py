@@ -135,5 +135,7 @@ def test_bad_inputs_are_one_line_errors(refused, model_file, robot_file, tmp_pat
 
 
 def test_help_ends_with_an_example(help_text):
-    lines = help_text("learn").rstrip().splitlines()
+    text = help_text("learn")
+    assert "5 runs without a 1 % drop" in " ".join(text.split()) and "up to 10 s" in text
+    lines = text.rstrip().splitlines()
     assert lines[-2] == "example:" and lines[-1].startswith("  pathlearn learn path.csv --robot")

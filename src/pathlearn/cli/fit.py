@@ -20,7 +20,7 @@ against its limits. Writes pl.Feedforward(n_w=...).fit(paths, learned, model=...
 Feedforward.save.
 
 example:
-  pathlearn fit path.csv learned.npz --model model.npz -o ff.npz
+  pathlearn fit path.csv learned.npz --model model.npz --robot robot.toml -o ff.npz
 """
 
 #: rad: a LearnResult learned the path read when its first commands (the path itself) are this close to it.

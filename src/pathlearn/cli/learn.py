@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import contextlib
 import sys
 
-from ._common import as_flags, joint_path, note, npz_output, partial_name, reading, robot, same_period, table_output
+from ._common import as_flags, bind_error, connecting, joint_path, note, npz_output, partial_name, reading, robot, same_period, table_output
 
 EPILOG = """\
 Runs pl.learn_path(robot, path, model, ...) on the robot of the file (kind = "sim": the simulated
-r3) and writes the whole result with LearnResult.save: every run,
+r3; "rsi" or "egm": its controller, which must be running its program and sending to this PC; the
+first packet is awaited up to 10 s) and writes the whole result with LearnResult.save: every run,
 the history and the best commands, the LEARNED file `pathlearn fit` takes. The path is a joint
 path (`time, q_1..q_n`, rad; --degrees for degrees) or a Cartesian one (`time, x, y, z[, qw, qx,
 qy, qz]`, through the robot file's kinematics). --commands also writes the best commands as
@@ -39,13 +41,23 @@ def run(args) -> int:
     as_positive("--max-deviation", args.max_deviation)
     import pathlearn as pl
 
+    from ..robots.adapter import ControllerAdapter
+
     bot = robot(args.robot)
     with reading("--model"):
         model = pl.JointModels.load(args.model)
     same_period(f"--model: {args.model}", "identified from commands", model.command_dt, "the robot's period", bot.dt, source=args.robot)
     q_des, path = joint_path("path", args.path, bot.dt, bot=bot, degrees=args.degrees, robot_file=args.robot)
+    adapter = isinstance(bot, ControllerAdapter)
+    if adapter and not args.no_progress:
+        print(connecting(bot), file=sys.stderr, flush=True)
     try:
-        result = pl.learn_path(bot, q_des, model, iterations=args.iterations, max_deviation=args.max_deviation, progress=not args.no_progress)
+        with bot if adapter else contextlib.nullcontext():  # with an adapter: its port released whatever happens
+            result = pl.learn_path(bot, q_des, model, iterations=args.iterations, max_deviation=args.max_deviation, progress=not args.no_progress)
+    except OSError as exc:
+        if not adapter:
+            raise
+        raise bind_error(args.robot, exc) from None
     except ValueError as exc:
         raise as_flags(exc, {**FLAGS, "q_des": f"{args.path}: the path"}) from None
     except (RuntimeError, KeyboardInterrupt) as exc:
@@ -85,11 +97,16 @@ def add(sub, formatter) -> None:
     p.add_argument("-o", "--output", required=True, help="the result to write (LearnResult.save; .npz appended if missing)")
     p.add_argument("--commands", default=None, help="also write the best commands here (.csv, .parquet or .pq)")
     p.add_argument("--log", default=None, help="also write the best run's log here (.csv, .parquet or .pq)")
-    p.add_argument("--iterations", type=int, default=20, help="largest number of executions after the first (default 20)")
+    p.add_argument(
+        "--iterations",
+        type=int,
+        default=20,
+        help="largest number of executions after the first (default 20); learning stops earlier when the error stops falling (5 runs without a 1 %% drop)",
+    )
     p.add_argument("--max-deviation", type=float, default=0.2, help="largest |command - path|, rad (default 0.2)")
     p.add_argument(
         "--degrees", action="store_true", help="the joint path's angles are in degrees, and so are the tables --commands and --log write (-o stays in rad)"
     )
-    p.add_argument("--no-progress", action="store_true", help="do not show a progress bar")
+    p.add_argument("--no-progress", action="store_true", help="do not show the progress bar (nor the wait for a controller's first packet)")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.set_defaults(run=run)
