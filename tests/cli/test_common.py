@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 import pathlearn as pl
-from pathlearn.cli._common import in_file_terms, note
+from pathlearn.cli._common import in_file_terms, note, robot_terms
 
 from .test_apply import DT, write_path
 
@@ -47,6 +47,28 @@ def test_the_notes_of_the_limits_name_the_flag_and_count_joints_from_1():
     )
     assert note("joints [2] kept at the base commands: no step fits their speed/acceleration limits", dt=0.004).startswith("joint 3 kept")
     assert note("no step fits the speed/acceleration limits on joints [1]", dt=0.004).endswith("on joint 2")
+
+
+def test_what_the_robot_said_counts_joints_and_axes_from_1():
+    said = "KukaRsi: no valid packet within 10 s (last problem: the controller's axis 2 is 0.1 rad from its set point)"
+    assert robot_terms(said) == "KukaRsi: no valid packet within 10 s (last problem: the controller's axis 3 is 0.1 rad from its set point)"
+    assert robot_terms("the simulated robot refused the set point: command (cycle 7): joint 0 is 3 rad") == (
+        "the simulated robot refused the set point: command (cycle 7): joint 1 is 3 rad"
+    )
+    assert robot_terms("RSI: the correction on A3 is 1 rad") == "RSI: the correction on A3 is 1 rad"  # KUKA's names count from 1 already
+
+
+def test_a_failure_of_the_robot_counts_joints_from_1(cli, robot_file, tmp_path, monkeypatch):
+    from pathlearn.robots.adapter import ControllerError
+
+    def execute(self, commands):
+        raise ControllerError("KukaRsi: the safety layer stopped the motion: speed: joint 4 is 3 rad/s")
+
+    monkeypatch.setattr(pl.sim.ManutecR3, "execute", execute)
+    path, q = write_path(tmp_path / "path.csv", DT)
+    commands = pl.io.write_commands(tmp_path / "c.csv", q, DT)
+    code, _, err = cli("execute", commands, "--robot", robot_file, "-o", tmp_path / "log.csv", "--no-progress")
+    assert code == 1 and err == "pathlearn: error: the robot failed: KukaRsi: the safety layer stopped the motion: speed: joint 5 is 3 rad/s\n"
 
 
 def unreadable(monkeypatch, victim: Path):

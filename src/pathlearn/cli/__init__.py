@@ -40,7 +40,9 @@ def main(argv: list[str] | None = None) -> int:
 
         if not isinstance(exc, ControllerError):
             raise
-        print(f"pathlearn: error: the robot failed: {exc}", file=sys.stderr)  # a failure of the robot, not of the input
+        from ._common import robot_terms
+
+        print(f"pathlearn: error: the robot failed: {robot_terms(str(exc))}", file=sys.stderr)  # a failure of the robot, not of the input
         return 1
     except KeyboardInterrupt:
         print("pathlearn: interrupted", file=sys.stderr)

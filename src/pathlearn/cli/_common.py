@@ -226,6 +226,12 @@ def in_file_terms(text: str, *, dt: float | None = None, start: float = 0.0, col
     return _SAMPLE.sub(lambda m: f"time {time(m.group(1))} s", text)
 
 
+def robot_terms(text: str) -> str:
+    """What a controller or the simulated robot said (a ControllerError, a stop reason) with its
+    joints and axes counted from 1 (``axis 2`` of the cycle loop is ``axis 3``; ``A3`` already is)."""
+    return re.sub(r"\baxis (\d+)\b", lambda m: f"axis {int(m.group(1)) + 1}", in_file_terms(text))
+
+
 def note(text: str, *, dt: float, start: float = 0.0) -> str:
     """A note of pl.learning.within_limits or learn_path (``Iteration.limited``, a stop reason)
     as the command line prints it: :func:`in_file_terms`, ``max_deviation`` as its flag."""

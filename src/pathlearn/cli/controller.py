@@ -45,6 +45,8 @@ def _status_line(elapsed: float, status) -> str:
 
 
 def run(args) -> int:
+    from ._common import robot_terms
+
     dt, port = _controller_settings(args)
     from ..robots.testing import EgmController, RsiController
     from ..sim import ManutecR3
@@ -67,7 +69,7 @@ def run(args) -> int:
                     print(_status_line(now - started, status), flush=True)
                     next_line += 1.0
                 if not status.running:
-                    reason, code = f"the controller stopped: {status.stopped_reason}", 1
+                    reason, code = f"the controller stopped: {robot_terms(str(status.stopped_reason))}", 1
                     break
                 if args.cycles is not None and status.cycles >= args.cycles:
                     reason = f"stopped after {status.cycles} cycles (--cycles {args.cycles})"
