@@ -197,6 +197,7 @@ def write_cli_files(folder: Path) -> None:
     bad_cell[5] = ",".join(cell if i != 3 else "x" for i, cell in enumerate(bad_cell[5].split(",")))
     (folder / "bad_cell.csv").write_text("\n".join(bad_cell) + "\n")
     (folder / "motion.txt").write_text((folder / "motion.csv").read_text())
+    _csv(folder / "log_three.csv", [*commands[:4], *(f"measured_{i}" for i in range(1, 7))], [t, *q.T[:3], *q.T])  # 3 command, 6 measured columns
     pl.io.write_log(folder / "log_named.csv", run, columns={"command": "cmd_{}", "measured": "act_{}"})
     iteration = pl.learning.Iteration(0, True, 1.0, np.zeros(6), np.zeros(6), (), None, None)
     shifted = q + [0.0, 0.01, 0.0, 0.0, 0.0, 0.0]  # another path than path.csv: joint 2 moved
@@ -732,6 +733,12 @@ CASES = [
         lambda: cli("identify", f("motion.csv"), "-o", f("m.npz")),
         CliError,
         named("motion.csv") + r"no column 'measured_1'.*; name the file's columns with --columns, e.g. --columns 'time=t,command=cmd_\{\},measured=act_\{\}'$",
+    ),
+    (
+        "cli identify more measured than commands",
+        lambda: cli("identify", f("log_three.csv"), "-o", f("m.npz")),
+        CliError,
+        named("log_three.csv") + r"6 measured columns .* but 3 command columns .*; list the columns to read with --columns, e.g. --columns 'measured=",
     ),
     (
         "cli identify columns unknown key",

@@ -144,3 +144,14 @@ def test_bad_inputs_are_one_line_errors(refused, robot_file, inputs, tmp_path):
 def test_help_ends_with_an_example(help_text):
     lines = help_text("apply").rstrip().splitlines()
     assert lines[-2] == "example:" and lines[-1].startswith("  pathlearn apply newpath.csv")
+
+
+def test_a_path_with_joint_and_cartesian_columns_is_a_joint_path(cli, robot_file, inputs, tmp_path):
+    path, q, _, _ = inputs
+    lines = path.read_text().splitlines()
+    both = tmp_path / "both.csv"
+    both.write_text("\n".join([lines[0] + ",x,y,z", *(line + ",1.0,0.0,1.0" for line in lines[1:])]) + "\n")  # x, y, z far out of reach
+    code, stdout, err = cli("apply", both, "--robot", robot_file, "-o", tmp_path / "plain.csv")
+    assert code == 0, err
+    assert "joint path, 251 rows" in stdout
+    np.testing.assert_array_equal(read_commands(tmp_path / "plain.csv")[:, 1:], q)

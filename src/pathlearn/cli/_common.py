@@ -24,6 +24,8 @@ from pathlib import Path
 DEGREES = "--degrees"
 #: What to suggest when a log lacks a column (the library's hint names its ``columns=`` argument).
 COLUMNS_HINT = "; name the file's columns with --columns, e.g. --columns 'time=t,command=cmd_{},measured=act_{}'"
+#: What to suggest for a log with more measured (or true) columns than command columns.
+FIRST_JOINTS_HINT = "list the columns to read with --columns, e.g. --columns 'measured=measured_1|measured_2|measured_3'"
 
 
 def writable(argument: str, folder: Path) -> None:
@@ -163,10 +165,11 @@ def log_file(argument: str, name: str, *, degrees: bool, spec: str | None):
     with reading(argument):
         try:
             return pl.io.read_log(name, degrees=degrees, columns=mapping)
-        except FormatError as exc:
-            if HINT not in str(exc):
+        except FormatError as exc:  # the library's hints name its arguments: ours are the flags
+            text = str(exc).replace(HINT, COLUMNS_HINT).replace("pass n_joints= to read the first joints only", FIRST_JOINTS_HINT)
+            if text == str(exc):
                 raise
-            raise FormatError(str(exc).replace(HINT, COLUMNS_HINT)) from None
+            raise FormatError(text) from None
         except (ValueError, TypeError) as exc:  # the mapping of --columns: our argument columns= is the flag
             if not str(exc).startswith("columns"):
                 raise
@@ -288,7 +291,8 @@ def joint_path(argument: str, name: str, dt: float, *, bot=None, degrees: bool =
     """The path of file ``name`` (``argument`` names it) at ``dt`` s as joint angles (rad), and
     the PathFile read; its resampling note printed.
 
-    A joint path's angles are in degrees with ``degrees`` (a Cartesian path has none). With the
+    A file with ``q_1`` is read as a joint path (also when it has ``x, y, z`` too), its angles in
+    degrees with ``degrees`` (a Cartesian path has none). With the
     robot ``bot`` (of ``robot_file``), a Cartesian path is turned into joints by its kinematics
     (on the branch of its ``home`` if it has one), and the path is checked against its limits
     (:func:`within_limits`). ValueError (exit 2) for a Cartesian path without kinematics or a
@@ -305,6 +309,7 @@ def joint_path(argument: str, name: str, dt: float, *, bot=None, degrees: bool =
         try:
             path = pl.io.read_path(
                 name,
+                kind="joint" if joint_file else None,  # a file with joint and Cartesian columns: its joint angles, exact
                 dt=dt,
                 kinematics=kinematics,
                 q0=getattr(bot, "home", None) if kinematics is not None else None,  # the branch of the inverse kinematics
