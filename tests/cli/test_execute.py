@@ -40,6 +40,7 @@ def test_the_log_holds_what_the_robot_of_the_file_measured(cli, robot_file, comm
     np.testing.assert_array_equal(log.measured, expected.measured)
     np.testing.assert_array_equal(log.true, expected.true)
     assert log.dt == DT and np.abs(log.measured - u).max() > 1e-3  # the robot lags its commands
+    assert "how the robot tracked its commands (the path's errors are pathlearn evaluate's, against the path):" in stdout
     error = 1e3 * np.abs(u - expected.measured)
     rows = [line.split() for line in stdout.splitlines() if line.startswith("  ") and line.split()[0].isdigit()]
     assert [int(r[0]) for r in rows] == [1, 2, 3, 4, 5, 6]
@@ -54,9 +55,10 @@ def test_degrees_parquet_and_no_progress(cli, robot_file, commands, tmp_path):
     assert cli("execute", file, "--robot", robot_file, "-o", tmp_path / "a.csv")[0] == 0
     code, _, err = cli("execute", degrees, "--robot", robot_file, "-o", tmp_path / "b.parquet", "--degrees", "--no-progress")
     assert code == 0 and err == ""
-    a, b = pl.io.read_log(tmp_path / "a.csv"), pl.io.read_log(tmp_path / "b.parquet")
-    np.testing.assert_allclose(b.command, a.command, rtol=0, atol=1e-12)  # the log is in rad
+    a, b = pl.io.read_log(tmp_path / "a.csv"), pl.io.read_log(tmp_path / "b.parquet", degrees=True)  # degrees in, degrees out
+    np.testing.assert_allclose(b.command, a.command, rtol=0, atol=1e-12)
     np.testing.assert_allclose(b.measured, a.measured, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(pl.io.read_log(tmp_path / "b.parquet").command, np.degrees(u), rtol=1e-12)
 
 
 def test_nothing_is_overwritten_without_force(cli, refused, robot_file, commands, tmp_path):
@@ -82,12 +84,12 @@ def test_commands_beyond_the_limits_are_refused_before_anything_moves(refused, r
     u[30:, 2] += 0.05  # a jump on joint 3 into row 30
     file = pl.io.write_commands(tmp_path / "jump.csv", u, DT)
     err = refused("execute", file, "--robot", robot_file, "-o", tmp_path / "log.csv")
-    assert f"{file}: commands: the speed from sample 29 to 30 on joint 2" in err
-    assert "(at time 0.24 s in the file, column command_3); nothing was sent" in err
+    assert f"{file}: commands: the speed from time 0.232 s to 0.24 s on joint 3 (column command_3) is " in err  # joints from 1, as the columns
+    assert err.rstrip().endswith("rad/s; nothing was sent")
     assert "degrees" not in err
     deg = pl.io.write_commands(tmp_path / "deg.csv", motion(), DT, degrees=True)  # read as radians: far beyond the position limits
     err = refused("execute", deg, "--robot", robot_file, "-o", tmp_path / "log.csv")
-    assert f"{deg}: commands: sample 0, joint 1 is 20 rad, above position_max" in err and "column command_2" in err
+    assert f"{deg}: commands: joint 2 (column command_2) at time 0 s is 20 rad, above position_max" in err
     assert "in degrees the file's angles would be within the position limits: if it is in degrees, use --degrees; nothing was sent" in err
     assert not (tmp_path / "log.csv").exists()
 
@@ -108,7 +110,7 @@ def test_bad_files_are_one_line_errors(refused, robot_file, commands, tmp_path, 
     err = refused("execute", path, "--robot", robot_file, "-o", out)
     assert (
         err
-        == f"pathlearn: error: {path}: no column 'command_1'; a command file has time, command_1 .. command_n (as excitation, apply and learn --commands write them), its columns are 'time', 'q_1'\n"
+        == f"pathlearn: error: {path}: no column 'command_1'; the file's columns are 'time', 'q_1'; a command file has time, command_1 .. command_n (as excitation, apply and learn --commands write them)\n"
     )
     five = pl.io.write_commands(tmp_path / "five.csv", u[:, :5], DT)
     assert f"{five}: 5 command columns (command_1 ..), the robot of {robot_file} has 6 joints" in refused("execute", five, "--robot", robot_file, "-o", out)
@@ -144,7 +146,7 @@ def test_a_failure_of_the_robot_exits_1_and_keeps_the_rows_recorded(cli, robot_f
 
 def test_help_ends_with_an_example(help_text):
     text = help_text("execute")
-    assert "log.partial.csv" in text and "--no-progress" in text
+    assert "log.partial.csv" in text and "--no-progress" in text and "waits up to 10 s" in text
     lines = text.rstrip().splitlines()
     assert lines[-2] == "example:" and lines[-1] == "  pathlearn execute motion.csv --robot robot.toml -o log.csv"
 
@@ -208,7 +210,8 @@ def test_through_a_controller_progress_counts_the_cycles_answered(cli, tmp_path)
         code, _, err = cli("execute", file, "--robot", robot_file, "-o", tmp_path / "log.csv")
     assert code == 0, err
     lines = err.splitlines()
-    assert lines[0] == "executing 300 rows on kr ..." and lines[-1].startswith("done in ")
+    assert lines[0] == f"waiting up to 10 s for the controller's first packet on UDP 127.0.0.1:{port}"  # said before the wait
+    assert lines[1] == "executing 300 rows on kr ..." and lines[-1].startswith("done in ")
     assert "controller cycles answered" in err
 
 

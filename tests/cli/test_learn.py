@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 import pathlearn as pl
+from pathlearn.cli._common import note
 from pathlearn.robots.adapter import ControllerError
 
-from .conftest import read_commands
+from .conftest import in_degrees, read_commands
 from .test_apply import DT, write_path
 
 
@@ -39,6 +40,36 @@ def test_the_commands_are_those_of_learn_path(cli, model_file, robot_file, tmp_p
     assert expected.history[expected.best_iteration].criterion < expected.history[0].criterion
 
 
+def test_degrees_in_degrees_out(cli, model_file, robot_file, tmp_path):
+    path, _ = write_path(tmp_path / "path.csv", DT)
+    degrees = in_degrees(path, tmp_path / "deg.csv")
+    common = ("--robot", robot_file, "--model", model_file, "--iterations", "1", "--no-progress")
+    assert cli("learn", path, *common, "-o", tmp_path / "rad.npz", "--commands", tmp_path / "rad_c.csv", "--log", tmp_path / "rad_l.csv")[0] == 0
+    code, _, err = cli(
+        "learn", degrees, *common, "-o", tmp_path / "deg.npz", "--commands", tmp_path / "deg_c.csv", "--log", tmp_path / "deg_l.csv", "--degrees"
+    )
+    assert code == 0, err
+    np.testing.assert_allclose(np.radians(read_commands(tmp_path / "deg_c.csv")[:, 1:]), read_commands(tmp_path / "rad_c.csv")[:, 1:], rtol=0, atol=1e-12)
+    a, b = pl.io.read_log(tmp_path / "rad_l.csv"), pl.io.read_log(tmp_path / "deg_l.csv", degrees=True)
+    np.testing.assert_allclose(b.measured, a.measured, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        pl.LearnResult.load(tmp_path / "deg.npz").commands, pl.LearnResult.load(tmp_path / "rad.npz").commands, rtol=0, atol=1e-12
+    )  # rad
+
+
+def test_the_limit_notes_count_joints_from_1(cli, model_file, robot_file, tmp_path):
+    path, _ = write_path(tmp_path / "path.csv", DT)
+    code, stdout, _ = cli(
+        "learn", path, "--robot", robot_file, "--model", model_file, "-o", tmp_path / "l.npz", "--iterations", "2", "--max-deviation", "1e-5", "--no-progress"
+    )
+    assert code == 0
+    notes = [line.split("limits: ", 1)[1] for line in stdout.splitlines() if "limits: " in line]
+    assert notes and all(n.startswith("clamped ") and n.endswith(" to --max-deviation") for n in notes if "max" in n), notes
+    saved = pl.LearnResult.load(tmp_path / "l.npz")
+    library = [n for it in saved.history for n in it.limited]
+    assert notes == [note(n, dt=DT) for n in library] and any("joints [0, " in n for n in library) and not any("joints [" in n for n in notes)
+
+
 def test_a_failure_of_the_robot_exits_1_and_writes_nothing(cli, model_file, robot_file, tmp_path, monkeypatch):
     def execute(self, commands):
         raise ControllerError("the controller stopped the motion: a set point beyond the limits")
@@ -50,23 +81,35 @@ def test_a_failure_of_the_robot_exits_1_and_writes_nothing(cli, model_file, robo
     assert not (tmp_path / "l.npz").exists()  # it failed on the first run: nothing to keep
 
 
-def test_a_failure_after_some_runs_keeps_them(cli, model_file, robot_file, tmp_path, monkeypatch):
+def test_a_failure_after_some_runs_keeps_them_beside_the_output(cli, model_file, robot_file, tmp_path, monkeypatch):
     original, calls = pl.sim.ManutecR3.execute, []
 
     def execute(self, commands):
         calls.append(1)
-        if len(calls) == 3:
+        if len(calls) % 3 == 0:
             raise ControllerError("the controller fell silent")
         return original(self, commands)
 
     monkeypatch.setattr(pl.sim.ManutecR3, "execute", execute)
     path, q = write_path(tmp_path / "path.csv", DT)
-    code, _, err = cli("learn", path, "--robot", robot_file, "--model", model_file, "-o", tmp_path / "l.npz", "--iterations", "5", "--no-progress")
-    assert code == 1 and err.splitlines()[-1] == "pathlearn: error: the robot failed: the controller fell silent"
-    assert "the 2 runs done before the failure" in err
-    kept = pl.LearnResult.load(tmp_path / "l.npz")
-    assert len(kept.runs) == 2 and kept.stop_reason == "stopped: ControllerError: the controller fell silent"
-    np.testing.assert_array_equal(kept.runs[0].command, q)
+    out = tmp_path / "l.npz"
+    for partial in ("l.partial.npz", "l.partial-2.npz"):  # like execute's partial logs: never replaced, not even with --force
+        code, _, err = cli("learn", path, "--robot", robot_file, "--model", model_file, "-o", out, "--iterations", "5", "--no-progress", "--force")
+        assert code == 1
+        assert err.splitlines() == [
+            f"pathlearn: the 2 runs done before the failure are in {tmp_path / partial}",
+            "pathlearn: error: the robot failed: the controller fell silent",
+        ]
+        kept = pl.LearnResult.load(tmp_path / partial)
+        assert len(kept.runs) == 2 and kept.stop_reason == "stopped: ControllerError: the controller fell silent"
+        np.testing.assert_array_equal(kept.runs[0].command, q)
+    assert not out.exists()  # nothing to -o
+    monkeypatch.setattr(pl.sim.ManutecR3, "execute", original)
+    code, _, err = cli("fit", path, tmp_path / "l.partial.npz", "--model", model_file, "-o", tmp_path / "ff.npz")
+    assert code == 0
+    assert err == (
+        f"pathlearn: warning: {tmp_path / 'l.partial.npz'}: learning was stopped: ControllerError: the controller fell silent; fitting to its best run so far\n"
+    )
 
 
 def test_bad_inputs_are_one_line_errors(refused, model_file, robot_file, tmp_path):
@@ -81,11 +124,18 @@ def test_bad_inputs_are_one_line_errors(refused, model_file, robot_file, tmp_pat
     fast = tmp_path / "fast.toml"
     fast.write_text('[robot]\njoints = 6\ndt = 0.004\n[connection]\nkind = "sim"\n')
     assert "the robot's period is 4 ms" in refused("learn", path, "--robot", fast, "--model", model_file, "-o", out)
+    for bad in ("nan", "-1", "0"):
+        assert (
+            refused("learn", path, *common, "-o", out, "--max-deviation", bad)
+            == f"pathlearn: error: --max-deviation: expected a finite number > 0, got {float(bad)!r}\n"
+        )
     out.write_text("mine\n")
     assert "exists; use --force" in refused("learn", path, *common, "-o", out)
     assert out.read_text() == "mine\n"
 
 
 def test_help_ends_with_an_example(help_text):
-    lines = help_text("learn").rstrip().splitlines()
+    text = help_text("learn")
+    assert "5 runs without a 1 % drop" in " ".join(text.split()) and "up to 10 s" in text
+    lines = text.rstrip().splitlines()
     assert lines[-2] == "example:" and lines[-1].startswith("  pathlearn learn path.csv --robot")

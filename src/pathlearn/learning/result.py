@@ -192,6 +192,7 @@ class LearnResult:
     def load(cls, path) -> LearnResult:
         """Read a result written by :meth:`save`; the round trip is exact. Files of format
         version 1 (before ``actions`` and ``speed_scale``) read with no actions and scale 1.0.
+        ``path`` is read as given when it is a file, else with ``.npz`` appended.
 
         Raises ``FileNotFoundError`` for a missing file and :class:`~pathlearn.FormatError`
         (naming the file) for anything wrong in it.

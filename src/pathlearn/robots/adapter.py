@@ -50,6 +50,8 @@ APPROACH_SHARE = 0.5
 MAX_HOLD = 50
 #: Longest silence (s) a session may be given before the controller counts as gone.
 MAX_TIMEOUT = 1.0
+#: s: the longest controller cycle an adapter takes (RSI runs every 4 or 12 ms, EGM every few ms).
+MAX_DT = 1.0
 #: s the adapter's process may take to start (spawn an interpreter, import, bind).
 _START_TIMEOUT = 60.0
 
@@ -233,6 +235,8 @@ class ControllerAdapter(abc.ABC):
             raise TypeError(f"host: expected an address as a str, got {type(host).__name__}")
         self.host = host
         self.dt = check_dt("dt", dt)
+        if self.dt > MAX_DT:
+            raise ValueError(f"dt: expected a controller cycle of at most {MAX_DT:g} s, got {dt} s")
         self.limits = limits
         self.n_joints = limits.n_joints
         self.timeout = as_positive("timeout", timeout)
@@ -533,7 +537,14 @@ def _within_wire(limits: JointLimits, quantum: float, dt: float) -> JointLimits:
     """``limits`` narrowed by what a rounding of ``quantum`` rad on each value can add."""
     if quantum == 0.0:
         return limits
-    return JointLimits(limits.position_min + quantum, limits.position_max - quantum, limits.speed - 2 * quantum / dt, limits.acceleration - 4 * quantum / dt**2)
+    speed, acceleration = limits.speed - 2 * quantum / dt, limits.acceleration - 4 * quantum / dt**2
+    for name, narrowed, room, unit in (("speed", speed, 2 * quantum / dt, "rad/s"), ("acceleration", acceleration, 4 * quantum / dt**2, "rad/s²")):
+        if np.any(narrowed <= 0):
+            given = ", ".join(f"{x:.6g}" for x in getattr(limits, name))
+            raise ValueError(
+                f"limits: expected {name} limits above {room:.6g} {unit}, what the wire's rounding of {quantum:.3g} rad can add in one cycle of {dt:g} s, got [{given}] {unit}"
+            )
+    return JointLimits(limits.position_min + quantum, limits.position_max - quantum, speed, acceleration)
 
 
 def _joint_vector(name: str, value, n: int) -> np.ndarray:
