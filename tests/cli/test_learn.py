@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -139,3 +141,19 @@ def test_help_ends_with_an_example(help_text):
     assert "5 runs without a 1 % drop" in " ".join(text.split()) and "up to 10 s" in text
     lines = text.rstrip().splitlines()
     assert lines[-2] == "example:" and lines[-1].startswith("  pathlearn learn path.csv --robot")
+
+
+def test_what_the_learner_did_is_printed_with_joints_from_1(cli, model_file, robot_file, tmp_path, monkeypatch):
+    real = pl.learn_path
+
+    def learn_path(*args, **kwargs):
+        result = real(*args, **kwargs)
+        it = result.history[1]
+        said = dataclasses.replace(it, actions=("joint 2 stalled at 0.2 mrad rms, 12x its noise level: model refined from runs 0-1",))
+        return dataclasses.replace(result, history=(result.history[0], said, *result.history[2:]))
+
+    monkeypatch.setattr(pl, "learn_path", learn_path)
+    path, _ = write_path(tmp_path / "path.csv", DT)
+    code, out, err = cli("learn", path, "--robot", robot_file, "--model", model_file, "-o", tmp_path / "l.npz", "--iterations", "2", "--no-progress")
+    assert code == 0, err
+    assert "           learning: joint 3 stalled at 0.2 mrad rms, 12x its noise level: model refined from runs 0-1\n" in out

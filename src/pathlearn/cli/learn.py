@@ -70,6 +70,8 @@ def run(args) -> int:
         print(f"  run {it.index:3d}  criterion {it.criterion:12.4g}  mean |e| {1e3 * float(it.joint_mean.mean()):9.4f} mrad  {mark}")
         for text in it.limited:
             print(f"           limits: {note(text, dt=bot.dt, start=path.start_time)}")
+        for text in it.actions:
+            print(f"           learning: {note(text, dt=bot.dt, start=path.start_time)}")
     print(f"{note(result.stop_reason, dt=bot.dt, start=path.start_time)}; best run {result.best_iteration} of {result.n_iterations}")
     print(f"wrote {result.save(out)}")
     if "--commands" in tables:
