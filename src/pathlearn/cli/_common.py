@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import itertools
 import re
+import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -81,14 +82,20 @@ def npz_output(argument: str, path: str, force: bool) -> Path:
     return out
 
 
-def partial_name(out: Path) -> Path:
-    """The first free name for what a failed run recorded, next to ``out``: ``log.partial.csv``,
-    ``log.partial-2.csv``, ... (``learned.partial.npz`` for ``learned.npz``): never an existing file."""
+def save_partial(out: Path, what: str, write: Callable[[Path], Path]) -> None:
+    """Keep what a failed run recorded (``what``, e.g. "the 41 rows recorded") next to ``out``,
+    under the first free name ``log.partial.csv``, ``log.partial-2.csv``, ... (never an existing
+    file), by ``write(name) -> written``; say where, or why not, on stderr."""
     for i in itertools.count(1):
         name = out.with_name(f"{out.stem}.partial{'' if i == 1 else f'-{i}'}{out.suffix}")
         if not name.exists():
-            return name
-    raise AssertionError("unreachable")
+            break
+    try:
+        written = write(name)
+    except (OSError, ValueError) as exc:
+        print(f"pathlearn: could not write {what} before the failure: {exc}", file=sys.stderr)
+        return
+    print(f"pathlearn: {what} before the failure are in {written}", file=sys.stderr)
 
 
 def connecting(adapter) -> str:

@@ -6,11 +6,10 @@ import contextlib
 import sys
 import threading
 import time
-from pathlib import Path
 
 import numpy as np
 
-from ._common import bind_error, command_file, connecting, partial_name, reading, table_output, within_limits
+from ._common import bind_error, command_file, connecting, reading, save_partial, table_output, within_limits
 
 EPILOG = """\
 COMMANDS is a command file `time, command_1..command_n` (rad; --degrees for degrees) as
@@ -77,7 +76,8 @@ def run(args) -> int:
         if progress:
             print("failed" if adapter else " failed", file=sys.stderr, flush=True)
         if isinstance(exc, ControllerError) and exc.run is not None:
-            _save_partial(out, exc.run, degrees=args.degrees)
+            rows = exc.run
+            save_partial(out, f"the {rows.n_samples} rows recorded", lambda name: pl.io.write_log(name, rows, degrees=args.degrees))
         if isinstance(exc, OSError) and adapter:  # connect() could not bind the port
             raise bind_error(args.robot, exc) from None
         raise
@@ -122,19 +122,6 @@ def _cycles_bar(adapter):
     finally:
         done.set()
         thread.join()
-
-
-def _save_partial(out: Path, recorded, *, degrees: bool) -> None:
-    """Write the rows a failed run recorded next to ``out`` (in degrees with ``degrees``, as
-    ``out`` would have been); say where (or why not) on stderr."""
-    import pathlearn as pl
-
-    try:
-        written = pl.io.write_log(partial_name(out), recorded, degrees=degrees)
-    except (OSError, ValueError) as exc:
-        print(f"pathlearn: could not write the {recorded.n_samples} rows recorded before the failure: {exc}", file=sys.stderr)
-        return
-    print(f"pathlearn: the {recorded.n_samples} rows recorded before the failure are in {written}", file=sys.stderr)
 
 
 def add(sub, formatter) -> None:

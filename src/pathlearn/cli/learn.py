@@ -5,7 +5,7 @@ from __future__ import annotations
 import contextlib
 import sys
 
-from ._common import as_flags, bind_error, connecting, joint_path, note, npz_output, partial_name, reading, robot, same_period, table_output
+from ._common import as_flags, bind_error, connecting, joint_path, note, npz_output, reading, robot, same_period, save_partial, table_output
 
 EPILOG = """\
 Runs pl.learn_path(robot, path, model, ...) on the robot of the file (kind = "sim": the simulated
@@ -63,7 +63,7 @@ def run(args) -> int:
     except (RuntimeError, KeyboardInterrupt) as exc:
         partial = getattr(exc, "learned", None)
         if partial is not None:  # the runs so far are kept beside -o; main reports the failure (exit 1)
-            _save_partial(out, partial)
+            save_partial(out, f"the {len(partial.runs)} runs done", partial.save)
         raise
     for it in result.history:
         mark = "*" if it.index == result.best_iteration else ("accepted" if it.accepted else "")
@@ -79,16 +79,6 @@ def run(args) -> int:
     if "--log" in tables:
         print(f"wrote {pl.io.write_log(tables['--log'], result.best_run, degrees=args.degrees, overwrite=args.force)}")
     return 0
-
-
-def _save_partial(out, partial) -> None:
-    """Write the runs a failed learning did next to ``out``; say where (or why not) on stderr."""
-    try:
-        written = partial.save(partial_name(out))
-    except (OSError, ValueError) as exc:
-        print(f"pathlearn: could not write the {len(partial.runs)} runs done before the failure: {exc}", file=sys.stderr)
-        return
-    print(f"pathlearn: the {len(partial.runs)} runs done before the failure are in {written}", file=sys.stderr)
 
 
 def add(sub, formatter) -> None:

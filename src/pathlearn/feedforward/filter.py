@@ -265,14 +265,20 @@ class FeedforwardStream:
         if current is not None:
             current = as_vector("current", current, size=self.n_joints, item="joint")[None, :]
         cur, use = self._current(current, self.completes(1))
-        n_out = _push(
+        n_out = self._push(sample, force, cur, use, self._row)
+        self._count += 1
+        return self._row[0].copy() if n_out else None
+
+    def _push(self, chunk, force, current, use_current, out) -> int:
+        """The compiled :func:`_push` on this stream's buffers and coefficients; returns the commands written to ``out``."""
+        return _push(
             self._ring,
             self._fring,
             self._count,
-            sample,
+            chunk,
             force,
-            cur,
-            use,
+            current,
+            use_current,
             self._r,
             self._rf,
             self._offsets,
@@ -280,10 +286,8 @@ class FeedforwardStream:
             self._roffsets,
             self._rscale,
             self.lookahead,
-            self._row,
+            out,
         )
-        self._count += 1
-        return self._row[0].copy() if n_out else None
 
     def process(self, chunk, forces=None, *, current=None) -> np.ndarray:
         """Take ``chunk`` (m, n_joints) rad (and, with force taps, ``forces`` (m, n_joints) N m);
@@ -301,23 +305,7 @@ class FeedforwardStream:
         n_out = self.completes(chunk.shape[0])
         cur, use = self._current(current, n_out)
         out = np.empty_like(chunk)
-        n_out = _push(
-            self._ring,
-            self._fring,
-            self._count,
-            chunk,
-            force,
-            cur,
-            use,
-            self._r,
-            self._rf,
-            self._offsets,
-            self._rr,
-            self._roffsets,
-            self._rscale,
-            self.lookahead,
-            out,
-        )
+        n_out = self._push(chunk, force, cur, use, out)
         self._count += chunk.shape[0]
         return out[:n_out]
 
