@@ -48,7 +48,7 @@ def _seeds(text: str) -> list[int]:
 
 def _model(robot, seed: int, how: str):
     if how == "demo":
-        return demo.identify_model(robot, seed)
+        return demo.identify_model(robot, seed)[0]
     period = demo.LEARNING_PERIOD if how == "default" else None  # the demo's run, or training_motion's defaults
     run = robot.execute(training_motion(robot, period=period, seed=seed))
     return pl.identify(run.command, run.measured, dt=run.dt)

@@ -1,6 +1,7 @@
 """The demo's JSON is a contract that other programs read: its keys, nesting, types and list
 lengths, as written by the demo on 2026-12-16 (``pathlearn demo --quick --seed 0`` and the full
-demo). Keys may be added; renaming or removing one, or changing a type, fails here."""
+demo; ``beyond_the_paper`` added with issue 11). Keys may be added; renaming or removing one, or
+changing a type, fails here."""
 
 import copy
 from dataclasses import dataclass
@@ -75,6 +76,13 @@ SCHEMA = {
     "seed": INT,
     "quick": BOOL,
     "runtime_s": FLOAT,
+    "beyond_the_paper": {
+        "feedforward": {"n_w": INT, "prior": STR, "n_r": INT, "prior_runs": STR, "trained_on": STR},
+        # Table 1's circle, then the ten rows of Table 2
+        "paper_paths": ListOf({"table": STR, "path": STR, "speed_mm_s": INT, "eq4_mm": FLOAT, "ours_mm": FLOAT, "paper_mm": FLOAT}, 11),
+        "test_paths": ListOf({"path": STR, "speed_mm_s": INT, "payload_kg": FLOAT, "without_mm": FLOAT, "eq4_mm": FLOAT, "ours_mm": FLOAT}, 10),
+        "limited": ListOf(STR),
+    },
 }
 
 
@@ -109,6 +117,7 @@ def test_the_demo_writes_the_layout(quick_demo):
         (lambda r: r["table2"].pop(), "$.table2: expected 10 items, got 9"),
         (lambda r: r.update(quick=1), "$.quick: expected <class 'bool'>, got int"),
         (lambda r: r["model"].update(n_t=[True] * 6), "$.model.n_t[0]: expected <class 'int'>, got bool"),
+        (lambda r: r["beyond_the_paper"]["test_paths"][7].pop("ours_mm"), "$.beyond_the_paper.test_paths[7].ours_mm: missing"),
     ],
 )
 def test_a_broken_contract_is_caught(quick_demo, change, message):

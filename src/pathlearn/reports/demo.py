@@ -3,7 +3,8 @@
 :func:`run_demo` is a thin layer over the public API and returns a typed
 :class:`~pathlearn.reports.results.DemoResult`. Table 3 needs only the identified model and the
 robot's parameters, so it runs in a second process while Tables 1 and 2 run in this one; its
-robots have their own seeds, so the numbers are those of a run in one process.
+robots have their own seeds, so the numbers are those of a run in one process. The last stage,
+beyond the paper, runs after Table 2 and changes none of the paper's tables.
 """
 
 from __future__ import annotations
@@ -22,22 +23,28 @@ from ..sim import ManutecR3
 from . import experiments as ex
 from ._progress import stage
 from .analysis import diagnose
-from .results import DemoResult, LearnedPath, RunErrors, Table1Result, Table2Row
+from .generalization import SUITE, joints_of, robot_for
+from .paper import PAPER
+from .results import BeyondThePaper, DemoResult, LearnedPath, PaperPathOurs, RunErrors, SuitePathOurs, Table1Result, Table2Row
 from .table3 import run_table3
 
 #: s, the learning period: twice the 8 ms command period, as in the paper (sect. 2.1)
 LEARNING_PERIOD = 0.016
 #: Taps of the feedforward filter of eq. (4), the paper's 7.
 N_W = 7
+#: Reversal taps of ours (beyond the paper), as ``benchmarks/bench_generalization.py`` chose them.
+N_R = 11
 #: mm/s, speeds of Table 1's circle and of the training path (Table 2's first row).
 TABLE1_SPEED, TRAINING_SPEED = 375, 500
 
 
-def identify_model(robot, seed: int) -> JointModels:
+def identify_model(robot, seed: int) -> tuple[JointModels, Run]:
     """Stage 1: the identification experiment (a slow motion with excitation, seeded by ``seed``)
-    executed on ``robot`` and the joint models identified from it at :data:`LEARNING_PERIOD`."""
+    executed on ``robot``, and the joint models identified from it at :data:`LEARNING_PERIOD`.
+
+    Returns the models and the run (ours, beyond the paper, is fitted to it as well)."""
     run = robot.execute(training_motion(robot, period=LEARNING_PERIOD, seed=seed))
-    return identify(run.command, run.measured, dt=run.dt, period=LEARNING_PERIOD)
+    return identify(run.command, run.measured, dt=run.dt, period=LEARNING_PERIOD), run
 
 
 def learn_table1(robot, model: JointModels, iterations: int, *, progress: bool = True) -> LearnedPath:
@@ -55,6 +62,13 @@ def learn_training_path(robot, model: JointModels, iterations: int, *, progress:
 def fit_feedforward(training: LearnedPath, model: JointModels) -> Feedforward:
     """The feedforward of eq. (4) (:data:`N_W` taps) fitted to the training path's learned commands."""
     return Feedforward(n_w=N_W).fit(training.q_des, training.learned.commands, model=model)
+
+
+def fit_ours(training: LearnedPath, model: JointModels, excitation: Run) -> Feedforward:
+    """Beyond the paper: ours, ``Feedforward(n_w=N_W, prior="model", n_r=N_R)`` fitted to the same
+    training path as :func:`fit_feedforward`, with ``prior_runs=excitation`` (the identification
+    run) for the joints the training path does not move; as ``benchmarks/bench_generalization.py``."""
+    return Feedforward(n_w=N_W, prior="model", n_r=N_R).fit(training.q_des, training.learned.commands, model=model, prior_runs=excitation)
 
 
 def _feedforward_run(robot, ff: Feedforward, q, label: str, limited: list) -> Run:
@@ -94,8 +108,39 @@ def table2_rows(robot, ff: Feedforward, limited: list) -> tuple[Table2Row, ...]:
     return tuple(rows)
 
 
+def beyond_the_paper(robot, ff: Feedforward, ours: Feedforward, table1: Table1Result, table2: tuple[Table2Row, ...], seed: int) -> BeyondThePaper:
+    """Stage 7, beyond the paper: ``ours`` (:func:`fit_ours`) against ``ff``, eq. (4).
+
+    Ours runs on ``robot``, after the paper's tables, along Table 1's circle and every path of
+    Table 2 (their eq. (4) runs are the tables' own). On the test paths of the suite
+    (:mod:`pathlearn.reports.generalization`) the path without a feedforward, with eq. (4) and
+    with ours each run on a fresh robot of the path's seed (:func:`~.generalization.robot_for`
+    with ``seed``), as in ``benchmarks/bench_generalization.py``.
+    """
+    kin = robot.kinematics
+    limited: list[str] = []
+    paper2 = {(r["path"], r["speed_mm_s"]): r["feedforward_mm"] for r in PAPER["table2"]}
+    circle = table1.learning
+    paths = [("Table 1", circle.name, circle.speed_mm_s, circle.q_des, table1.feedforward, PAPER["table1"]["feedforward"]["pose_mm"])]
+    paths += [("Table 2", row.path, row.speed_mm_s, row.q_des, row.feedforward, paper2[(row.path, row.speed_mm_s)]) for row in table2]
+    paper_paths = []
+    for table, name, speed, q, in_table, paper in paths:
+        run = _feedforward_run(robot, ours, q, f"ours, {table}, {name} at {speed} mm/s", limited)
+        paper_paths.append(PaperPathOurs(table, name, speed, in_table.encoders, path_errors(kin, q, run.measured), paper))
+    test_paths = []
+    for i, case in enumerate(SUITE):
+        if case.group != "test":
+            continue
+        q = joints_of(case, robot)
+        runs = [robot_for(i, seed, case.payload).execute(q)]  # without, then eq. (4), then ours
+        runs += [_feedforward_run(robot_for(i, seed, case.payload), f, q, f"{label}, {case.name}", limited) for f, label in ((ff, "eq. (4)"), (ours, "ours"))]
+        without, eq4, with_ours = (path_errors(kin, q, run.measured) for run in runs)
+        test_paths.append(SuitePathOurs(case.shape, case.speed_mm_s, case.payload, q, without, eq4, with_ours))
+    return BeyondThePaper(ours, tuple(paper_paths), tuple(test_paths), tuple(limited))
+
+
 def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> DemoResult:
-    """Run the paper (Tables 1-3) on the simulated robot.
+    """Run the paper (Tables 1-3) on the simulated robot, and ours beyond it.
 
     Parameters
     ----------
@@ -109,11 +154,11 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
     """
     iterations = 5 if quick else 20
     robot = ManutecR3(seed=seed)
-    n_stages = 7
+    n_stages = 8
     # spawn: a fresh interpreter, whatever threads this one has; it loads the numba cache itself
     with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
         stage("", 1, n_stages, "identifying the joint models from a slow motion with excitation", progress)
-        model = identify_model(robot, seed)
+        model, identification = identify_model(robot, seed)
 
         stage("", 2, n_stages, f"learning the commands of Table 1's circle ({iterations} iterations)", progress)
         table1_learning = learn_table1(robot, model, iterations, progress=progress)
@@ -134,17 +179,22 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
         stage("", 6, n_stages, "Table 2: every path without and with the feedforward", progress)
         table2 = table2_rows(robot, ff, limited)
 
-        stage("", 7, n_stages, "Table 3: waiting for the second process", progress)
+        stage("", 7, n_stages, "beyond the paper: ours on Tables 1-2's paths and on the suite's test paths", progress)
+        beyond = beyond_the_paper(robot, ff, fit_ours(training, model, identification), table1, table2, seed)
+
+        stage("", 8, n_stages, "Table 3: waiting for the second process", progress)
         return DemoResult(
             seed=seed,
             quick=quick,
             kinematics=robot.kinematics,
             dt=robot.dt,
             model=model,
+            identification=identification,
             table1=table1,
             training=training,
             feedforward=ff,
             limited=tuple(limited),
             table2=table2,
             table3=table3.result(),
+            beyond_the_paper=beyond,
         )

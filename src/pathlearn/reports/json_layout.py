@@ -45,6 +45,7 @@ def demo_json(demo: DemoResult, runtime_s: float) -> dict:
         "quick": demo.quick,
         "runtime_s": runtime_s,
         "diagnosis": {"table2": [{"path": row.path, "speed_mm_s": row.speed_mm_s, **_diagnosis(row.diagnosis)} for row in demo.table2]},
+        "beyond_the_paper": _beyond_the_paper(demo),
     }
 
 
@@ -63,6 +64,21 @@ def _history(learned: LearnResult) -> dict:
         "accepted": [bool(it.accepted) for it in learned.history],
         "best_iteration": int(learned.best_iteration),
         "stop_reason": learned.stop_reason,
+    }
+
+
+def _beyond_the_paper(demo: DemoResult) -> dict:
+    """Ours, its settings and its rows (encoders, mm): the paper's paths and the suite's test paths."""
+    ours = demo.beyond_the_paper.feedforward
+    return {
+        "feedforward": {
+            "n_w": ours.n_w,
+            "prior": ours.prior,
+            "n_r": ours.n_r,
+            "prior_runs": "the identification run",
+            "trained_on": f"{demo.training.name} at {demo.training.speed_mm_s} mm/s",
+        },
+        **demo.beyond_the_paper.table(),
     }
 
 

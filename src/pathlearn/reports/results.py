@@ -281,6 +281,104 @@ class Table3Result:
 
 
 @dataclass(frozen=True, eq=False)
+class PaperPathOurs:
+    """Beyond the paper: Table 1's circle or a row of Table 2 with eq. (4) and with ours.
+
+    Attributes
+    ----------
+    paper_table : str, ``"Table 1"`` or ``"Table 2"``
+    path : str, the paper's name of the path
+    speed_mm_s : int, mm/s
+    eq4 : PathErrors, from the encoders: the paper's feedforward, the run of Table 1's last column
+        or of the Table 2 row
+    ours : PathErrors, from the encoders: the same path with ours
+    paper_mm : float mm, the paper's mean Cartesian pose error with its feedforward (eq. 4)
+    """
+
+    paper_table: str
+    path: str
+    speed_mm_s: int
+    eq4: PathErrors
+    ours: PathErrors
+    paper_mm: float
+
+    def table(self) -> dict:
+        """The row in the JSON's layout: ``table``, ``path``, ``speed_mm_s`` and the mean Cartesian
+        pose errors (encoders) ``eq4_mm``, ``ours_mm`` and ``paper_mm``."""
+        return {
+            "table": self.paper_table,
+            "path": self.path,
+            "speed_mm_s": self.speed_mm_s,
+            "eq4_mm": self.eq4.pose_mean * 1e3,
+            "ours_mm": self.ours.pose_mean * 1e3,
+            "paper_mm": self.paper_mm,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class SuitePathOurs:
+    """Beyond the paper: a test path of :data:`pathlearn.reports.generalization.SUITE` without
+    a feedforward, with eq. (4) and with ours, each on a fresh robot of the path's seed.
+
+    Attributes
+    ----------
+    path : str, what the path is and where (``Case.shape``)
+    speed_mm_s : int, mm/s
+    payload_kg : float kg, of the robot that ran it (the feedforwards were trained with 15 kg)
+    q_des : (N, 6) rad, the desired joint angles
+    without, eq4, ours : PathErrors, from the encoders (the paper's criterion)
+    """
+
+    path: str
+    speed_mm_s: int
+    payload_kg: float
+    q_des: np.ndarray
+    without: PathErrors
+    eq4: PathErrors
+    ours: PathErrors
+
+    def table(self) -> dict:
+        """The row in the JSON's layout: ``path``, ``speed_mm_s``, ``payload_kg`` and the mean
+        Cartesian pose errors (encoders) ``without_mm``, ``eq4_mm`` and ``ours_mm``."""
+        return {
+            "path": self.path,
+            "speed_mm_s": self.speed_mm_s,
+            "payload_kg": self.payload_kg,
+            "without_mm": self.without.pose_mean * 1e3,
+            "eq4_mm": self.eq4.pose_mean * 1e3,
+            "ours_mm": self.ours.pose_mean * 1e3,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class BeyondThePaper:
+    """Beyond the paper: ours, the general feedforward, next to eq. (4), trained on the same path.
+
+    Attributes
+    ----------
+    feedforward : Feedforward, ours: ``Feedforward(n_w=7, prior="model", n_r=11)`` fitted to the
+        training path's learned commands with ``prior_runs=`` the identification run
+    paper_paths : tuple of PaperPathOurs, Table 1's circle, then every row of Table 2
+    test_paths : tuple of SuitePathOurs, the test paths of the suite
+    limited : tuple of str, what :func:`pathlearn.learning.within_limits` did to ours' commands
+        on the paper's paths and to both feedforwards' commands on the test paths
+    """
+
+    feedforward: Feedforward
+    paper_paths: tuple[PaperPathOurs, ...]
+    test_paths: tuple[SuitePathOurs, ...]
+    limited: tuple[str, ...]
+
+    def table(self) -> dict[str, list]:
+        """``paper_paths`` and ``test_paths`` as lists of rows (mm), ``limited`` as a list."""
+        return {
+            "paper_paths": [r.table() for r in self.paper_paths],
+            "test_paths": [r.table() for r in self.test_paths],
+            "limited": list(self.limited),
+        }
+
+
+@dataclass(frozen=True, eq=False)
 class DemoResult:
     """Everything ``pathlearn demo`` measured.
 
@@ -291,12 +389,14 @@ class DemoResult:
     kinematics : Kinematics of the simulated robot
     dt : float s, its command period
     model : JointModels, identified from the slow motion with excitation
+    identification : Run, that motion executed (the excitation run ours is fitted to as well)
     table1 : Table1Result
     training : LearnedPath, Table 2's first path, whose learned commands trained the feedforward
     feedforward : Feedforward, eq. (4), used in Table 1's last column and in Table 2
     limited : tuple of str, what :func:`pathlearn.learning.within_limits` did to the feedforward's commands
     table2 : tuple of Table2Row
     table3 : Table3Result
+    beyond_the_paper : BeyondThePaper, ours on the paper's paths and on the suite's test paths
     """
 
     seed: int
@@ -304,9 +404,11 @@ class DemoResult:
     kinematics: Kinematics
     dt: float
     model: JointModels
+    identification: Run
     table1: Table1Result
     training: LearnedPath
     feedforward: Feedforward
     limited: tuple[str, ...]
     table2: tuple[Table2Row, ...]
     table3: Table3Result
+    beyond_the_paper: BeyondThePaper
