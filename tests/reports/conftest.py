@@ -1,6 +1,8 @@
 """The quick demo, run once for the whole session through the command line, shared by every
 test of the demo, its JSON, its report and Table 3."""
 
+import contextlib
+import io
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +23,7 @@ class QuickDemo:
     out: Path  # the output folder
     json: dict  # the JSON it wrote (to --json)
     result: DemoResult  # what run_demo returned to the command line
+    printed: str  # what the command line printed (stdout)
 
 
 @pytest.fixture(scope="session")
@@ -33,10 +36,11 @@ def quick_demo(tmp_path_factory) -> QuickDemo:
         return returned[-1]
 
     argv = ["demo", "--quick", "--no-progress", "--out", str(out), "--json", str(out / "numbers.json"), "--seed", str(SEED)]
-    with pytest.MonkeyPatch.context() as mp:
+    printed = io.StringIO()
+    with pytest.MonkeyPatch.context() as mp, contextlib.redirect_stdout(printed):
         mp.setattr(demo_module, "run_demo", run_demo)  # keep the typed result the command line gets
         assert main(argv) == 0
-    return QuickDemo(SEED, out, json.loads((out / "numbers.json").read_text()), returned[0])
+    return QuickDemo(SEED, out, json.loads((out / "numbers.json").read_text()), returned[0], printed.getvalue())
 
 
 @pytest.fixture(scope="session")

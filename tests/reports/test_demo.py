@@ -1,10 +1,13 @@
 """The quick demo end to end: structure of its JSON, sane orders of magnitude, and the JSON, the
 report and the printed tables reading the same typed results."""
 
+import numpy as np
 import pytest
 
-from pathlearn.reports import PAPER, format_table1
+import pathlearn as pl
+from pathlearn.reports import PAPER, format_beyond_paper, format_beyond_suite, format_table1, format_table2, format_table3
 from pathlearn.reports.figures import FIGURES
+from pathlearn.reports.generalization import SUITE
 from pathlearn.reports.json_layout import demo_json
 
 CRITERIA = [f"joint{j}_mrad" for j in range(1, 7)] + ["pose_mm", "path_mm", "trailing_mm"]
@@ -80,3 +83,69 @@ def test_outputs_are_written(quick_demo):
     for name in FIGURES.values():
         assert (out / name).stat().st_size > 10_000
         assert f"({name})" in report
+
+
+def test_beyond_the_paper_rows(quick_demo):
+    """Table 1's circle and every Table 2 row with eq. (4) (the tables' own runs) and ours; the
+    suite's test paths (not the validation ones) without, with eq. (4) and with ours."""
+    r, demo = quick_demo.json, quick_demo.result
+    beyond = r["beyond_the_paper"]
+    assert beyond == {"feedforward": beyond["feedforward"], **demo.beyond_the_paper.table()}
+    assert beyond["feedforward"] == {
+        "n_w": 7,
+        "prior": "model",
+        "n_r": 11,
+        "prior_runs": "the identification run",
+        "trained_on": r["feedforward"]["trained_on"],
+    }
+    paper = beyond["paper_paths"]
+    assert [(p["table"], p["path"], p["speed_mm_s"]) for p in paper] == [("Table 1", "hor. circle, gripper downside", 375)] + [
+        ("Table 2", row["path"], row["speed_mm_s"]) for row in PAPER["table2"]
+    ]
+    assert [p["eq4_mm"] for p in paper] == [r["table1"]["feedforward"]["pose_mm"]] + [row["feedforward_mm"] for row in r["table2"]]
+    assert [p["paper_mm"] for p in paper] == [PAPER["table1"]["feedforward"]["pose_mm"]] + [row["feedforward_mm"] for row in PAPER["table2"]]
+    tests = [c for c in SUITE if c.group == "test"]
+    assert [(t["path"], t["speed_mm_s"], t["payload_kg"]) for t in beyond["test_paths"]] == [(c.shape, c.speed_mm_s, c.payload) for c in tests]
+    for row in paper + beyond["test_paths"]:
+        assert 0.0 < row["ours_mm"] < 0.3, row
+    for row in beyond["test_paths"]:
+        assert row["without_mm"] > 5.0 and row["ours_mm"] < row["without_mm"] / 50, row
+
+
+def test_ours_is_fitted_as_the_benchmark_fits_it(quick_demo):
+    """The run the demo kept is the identification run (the model comes from it), and ours is
+    ``Feedforward(n_w=7, prior="model", n_r=11)`` fitted to the training path with it as ``prior_runs``."""
+    demo = quick_demo.result
+    run = demo.identification
+    model = pl.identify(run.command, run.measured, dt=run.dt, period=demo.model.dt)
+    assert model.n_t == demo.model.n_t and model.n_g == demo.model.n_g
+    ours = pl.Feedforward(n_w=7, prior="model", n_r=11).fit(demo.training.q_des, demo.training.learned.commands, model=demo.model, prior_runs=run)
+    fitted = demo.beyond_the_paper.feedforward
+    assert np.array_equal(ours.r_, fitted.r_) and np.array_equal(ours.r_r_, fitted.r_r_)
+
+
+def test_ours_corrects_the_joint_the_training_path_never_moves(quick_demo):
+    """On the line with a tilting tool joint 4 moves; the training path never moves it, so eq. (4)
+    keeps it uncorrected (its coefficients are the zero prior) and ours takes them from the
+    identification run."""
+    demo = quick_demo.result
+    assert np.ptp(np.asarray(demo.training.q_des)[:, 3]) < 1e-6
+    assert np.all(demo.feedforward.r_[3] == 0.0) and np.any(demo.beyond_the_paper.feedforward.r_[3] != 0.0)
+    (tilt,) = [t for t in quick_demo.json["beyond_the_paper"]["test_paths"] if t["path"].startswith("line, tool tilting")]
+    assert tilt["eq4_mm"] > tilt["without_mm"] / 5  # eq. (4) leaves most of the error
+    assert tilt["ours_mm"] < tilt["eq4_mm"] / 20 and tilt["ours_mm"] < 0.2
+
+
+def test_beyond_the_paper_in_the_report_and_printed_after_table3(quick_demo):
+    out, beyond = quick_demo.out, quick_demo.json["beyond_the_paper"]
+    report = (out / "report.md").read_text()
+    tables = [format_beyond_paper(beyond["paper_paths"]), format_beyond_suite(beyond["test_paths"])]
+    section = report[report.index("## Beyond the paper") : report.index("## What the encoders do not see")]
+    for table in tables:
+        assert table in section
+    assert 'pl.Feedforward(n_w=7, prior="model", n_r=11)' in section and "benchmarks/bench_generalization.py" in section
+    assert f"({FIGURES['beyond_the_paper']})" in section
+    assert (out / FIGURES["beyond_the_paper"]).stat().st_size > 10_000
+    printed, r = quick_demo.printed, quick_demo.json
+    order = [printed.index(t) for t in (format_table1(r["table1"]), format_table2(r["table2"]), format_table3(r["table3"]), *tables)]
+    assert order == sorted(order)

@@ -8,7 +8,7 @@ from pathlib import Path
 from ._common import writable
 
 DEMO_EPILOG = """\
-OUT may be new, empty, or a folder an earlier demo wrote: the demo writes report.md, six PNG
+OUT may be new, empty, or a folder an earlier demo wrote: the demo writes report.md, seven PNG
 figures and the JSON, lists them in OUT/.pathlearn-demo.json, and replaces on later runs only the
 files listed there. It never deletes or touches other files; if a file it would write exists and
 no demo wrote it (nor the --json file), it stops before any work unless --force is given.
@@ -49,7 +49,7 @@ def _output_paths(args) -> tuple[Path, Path]:
 def run(args) -> int:
     start = time.perf_counter()  # runtime_s: the whole demo, from here to the figures written
     out, json_path = _output_paths(args)
-    from ..reports import format_table1, format_table2, format_table3, output
+    from ..reports import format_beyond_paper, format_beyond_suite, format_table1, format_table2, format_table3, output
     from ..reports.demo import run_demo
     from ..reports.figures import write_figures
     from ..reports.json_layout import demo_json, write_json
@@ -66,6 +66,11 @@ def run(args) -> int:
     print(format_table2([row.table() for row in demo.table2]))
     print()
     print(format_table3(demo.table3.table()))
+    beyond = demo.beyond_the_paper.table()
+    print()
+    print(format_beyond_paper(beyond["paper_paths"]))
+    print()
+    print(format_beyond_suite(beyond["test_paths"]))
     print(f"\nruntime {runtime_s:.1f} s; wrote {json_path}, {report} and {len(figures)} figures to {out}/")
     return 0
 

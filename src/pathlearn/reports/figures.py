@@ -18,6 +18,7 @@ FIGURES = {
     "table2": "table2_feedforward.png",
     "table2_paths": "table2_error_along_paths.png",
     "figure7": "fig7_sensed_minus_measured.png",
+    "beyond_the_paper": "beyond_the_paper_test_paths.png",
 }
 
 
@@ -59,4 +60,10 @@ def write_figures(demo: DemoResult, out: Path) -> list[Path]:
     curves = {f"{v} mm/s": values for v, values in zip(t3.figure7_speeds, t3.figure7_mm)}
     ax = plots.plot_figure7(t3.figure7_angle, curves, ax=plots.axes(), title="Figure 7 analogue: sensed minus measured radial position, learned feedforward")
     plots.save(ax, out / FIGURES["figure7"])
+
+    rows = demo.beyond_the_paper.table()["test_paths"]
+    trained_on = f"{demo.training.name} at {demo.training.speed_mm_s} mm/s"
+    title = f"Beyond the paper: the suite's test paths, both feedforwards trained on {trained_on} only"
+    ax = plots.plot_generalization(rows, ax=plots.axes(plots.WIDE), title=title)
+    plots.save(ax, out / FIGURES["beyond_the_paper"])
     return [out / name for name in FIGURES.values()]

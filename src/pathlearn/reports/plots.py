@@ -91,6 +91,23 @@ def plot_table2(rows: list[dict], paper: list[dict] | None = None, *, ax=None, t
     return _finish(ax, "", "mean cartesian pose error [mm]", title or "Table 2: pose error without and with the learned feedforward", grid=None)
 
 
+def plot_generalization(rows: list[dict], *, ax=None, title=None):
+    """Beyond the paper: per path the mean Cartesian pose error [mm] without, with eq. (4) and
+    with ours as grouped bars on a log axis; ``rows`` as :meth:`SuitePathOurs.table
+    <pathlearn.reports.results.SuitePathOurs.table>` gives them (``path``, ``speed_mm_s``,
+    ``payload_kg``, ``without_mm``, ``eq4_mm``, ``ours_mm``)."""
+    ax = _axes(ax, size=WIDE)
+    x = np.arange(len(rows))
+    for k, (key, label) in enumerate((("without_mm", "without feedforward"), ("eq4_mm", "eq. (4), the paper's"), ("ours_mm", "ours"))):
+        ax.bar(x + (k - 1) * 0.27, [r[key] for r in rows], 0.27, label=label)
+    labels = [f"{r['path']}\n{r['speed_mm_s']} mm/s, {r['payload_kg']:g} kg" for r in rows]
+    ax.set_yscale("log")
+    ax.set_ylim(top=10 * max(r["without_mm"] for r in rows))  # room for the legend above the bars
+    ax.set_xticks(x, labels, rotation=60, ha="right", fontsize="x-small")
+    ax.grid(True, axis="y", which="both", alpha=0.3)
+    return _finish(ax, "", "mean cartesian pose error [mm]", title or "Paths never trained on: without, eq. (4) and ours", grid=None)
+
+
 def plot_figure7(angle, curves: dict, *, ax=None, title=None):
     """Figure 7: ``|sensed - measured radial position|`` [mm] along the contour angle [rad] for
     each labelled ``(M,)`` curve."""

@@ -8,7 +8,7 @@ from . import experiments as ex
 from .figures import FIGURES
 from .paper import PAPER
 from .results import DemoResult, Diagnosis, ForceTerms
-from .tables import format_table1, format_table2, format_table3
+from .tables import format_beyond_paper, format_beyond_suite, format_table1, format_table2, format_table3
 
 #: File name of the report in the output folder.
 REPORT = "report.md"
@@ -60,6 +60,43 @@ def _shortfalls(demo: DemoResult) -> list[str]:
             )
     notes += [f"Feedforward output limited: {note}." for note in demo.limited]
     return notes
+
+
+def _beyond_the_paper(demo: DemoResult) -> list[str]:
+    """The report's section "Beyond the paper": what ours is, its two tables and its figure."""
+    beyond, ours = demo.beyond_the_paper.table(), demo.beyond_the_paper.feedforward
+    n_test = len(beyond["test_paths"])
+    return [
+        "## Beyond the paper",
+        "",
+        'Not in the paper: the project\'s general feedforward ("ours", opt-in: '
+        f'`pl.Feedforward(n_w={ours.n_w}, prior="{ours.prior}", n_r={ours.n_r})`, fitted with `prior_runs=` the identification run) '
+        f"next to eq. (4), both trained on the same one path ({demo.training.name} at {demo.training.speed_mm_s} mm/s). "
+        "Ours centres the prior of the filter's coefficients on the identified model's preview inverse instead of zero (what one "
+        "training path leaves undetermined comes from the model of eq. 1), adds transient reversal taps on the planned joint speed "
+        "(the friction that changes sign when a joint reverses direction; their correction dies out after the reversal), and fits "
+        "the joints the training path does not move (joint 4 here) to the identification run, which moves every joint. "
+        "Every figure below comes from this run.",
+        "",
+        "On the paper's paths (eq. 4 as in Tables 1 and 2; in parentheses the paper's figure with its feedforward):",
+        "",
+        "```",
+        format_beyond_paper(beyond["paper_paths"]),
+        "```",
+        "",
+        f"On the {n_test} test paths of the suite in `pathlearn.reports.generalization` (other shapes, speeds and workspace "
+        "regions, a moving wrist, payloads of 5 and 25 kg on a robot trained with 15 kg; each planned within 40 % of every "
+        "joint's speed and acceleration limit), each run on a fresh robot of its own seed. Learning each of these paths "
+        "itself, the validation paths and the ablation of ours are in the benchmark "
+        "(`PYTHONPATH=src python benchmarks/bench_generalization.py`), not in the demo.",
+        "",
+        "```",
+        format_beyond_suite(beyond["test_paths"]),
+        "```",
+        "",
+        f"![Beyond the paper]({FIGURES['beyond_the_paper']})",
+        "",
+    ]
 
 
 def write_markdown(demo: DemoResult, out: Path, runtime_s: float) -> Path:
@@ -124,6 +161,7 @@ def write_markdown(demo: DemoResult, out: Path, runtime_s: float) -> Path:
         _force_terms_table(demo.table3.force_terms),
         "```",
         "",
+        *_beyond_the_paper(demo),
         "## What the encoders do not see",
         "",
         "The same criteria from the simulator's true link-side angles (what a laser tracker would "

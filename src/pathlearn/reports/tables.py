@@ -67,3 +67,36 @@ def format_table3(rows: list[dict], paper: list[dict] = TABLE3) -> str:
         true = "-" if r.get("true_mm") is None else f"{r['true_mm']:.3f}"
         lines.append(f"{r['test']:>4} {r['speed_mm_s']:>4} mm/s {r['controller']:>12}{cells} {true:>9}")
     return "\n".join(lines)
+
+
+def format_beyond_paper(rows: list[dict]) -> str:
+    """Beyond the paper, on the paper's paths: per row (``table``, ``path``, ``speed_mm_s``) the
+    Cartesian pose error [mm] with eq. (4) and with ours, each as ``value (paper)``, the paper's
+    figure ``paper_mm`` being that of its feedforward, eq. (4)."""
+    path_w = max([len(r["path"]) for r in rows] + [4])
+    lines = [
+        "Beyond the paper (a). The paper's paths, Cartesian pose error [mm]: eq. (4) and ours (paper)",
+        f"{'':<8} {'path':<{path_w}} {'speed':>9} {'eq. (4)':>20} {'ours':>20}",
+    ]
+    previous: tuple = (None, None)
+    for r in rows:
+        table = r["table"] if r["table"] != previous[0] else ""
+        path = r["path"] if (r["table"], r["path"]) != previous else ""
+        previous = (r["table"], r["path"])
+        lines.append(f"{table:<8} {path:<{path_w}} {r['speed_mm_s']:>4} mm/s{_cell(r['eq4_mm'], r['paper_mm']):>20} {_cell(r['ours_mm'], r['paper_mm']):>20}")
+    return "\n".join(lines)
+
+
+def format_beyond_suite(rows: list[dict]) -> str:
+    """Beyond the paper, on the test paths of the suite: per row (``path``, ``speed_mm_s``,
+    ``payload_kg``) the Cartesian pose error [mm] without, with eq. (4) and with ours, and the
+    factor over without (the paper has no figures for these paths)."""
+    path_w = max([len(r["path"]) for r in rows] + [4])
+    lines = [
+        "Beyond the paper (b). Test paths of the suite, Cartesian pose error [mm] (factor over without)",
+        f"{'path':<{path_w}} {'speed':>9} {'kg':>4} {'without':>9} {'eq. (4)':>18} {'ours':>18}",
+    ]
+    for r in rows:
+        cells = "".join(f"{r[k]:>10.4f} ({r['without_mm'] / r[k]:5.0f}x)" for k in ("eq4_mm", "ours_mm"))
+        lines.append(f"{r['path']:<{path_w}} {r['speed_mm_s']:>4} mm/s {r['payload_kg']:>4g} {r['without_mm']:>9.3f}{cells}")
+    return "\n".join(lines)
