@@ -15,8 +15,9 @@ it did beyond the plain step; then the mean and the worst over the seeds.
 run without expert arguments (the learning then runs at the period identify chose) instead of the
 demo's ``period=0.016``; ``--identify default-motion``: the same on ``training_motion(robot)``
 with its defaults. ``--feedforward ours``: Table 1's and 2's feedforward is
-``Feedforward(**OURS)``, the one ``benchmarks/bench_generalization.py`` calls ours (the
-model's preview inverse as prior, reversal taps), instead of the demo's eq. (4).
+the demo's "beyond the paper" one (``demo.fit_ours``: the model's preview inverse as prior,
+reversal taps, the identification run for joints the training path does not move, as
+``benchmarks/bench_generalization.py``), instead of the demo's eq. (4).
 """
 
 from __future__ import annotations
@@ -27,15 +28,12 @@ import time
 import numpy as np
 
 import pathlearn as pl
-from pathlearn.feedforward import Feedforward
 from pathlearn.identification import training_motion
 from pathlearn.reports import demo
 from pathlearn.reports.paper import TABLE1, TABLE2
 from pathlearn.sim import ManutecR3
 
 CRITERIA = tuple(TABLE1["commands"])  # joint1_mrad .. trailing_mm
-#: The feedforward benchmarks/bench_generalization.py calls ours.
-OURS = {"n_w": demo.N_W, "prior": "model", "n_r": 11}
 
 
 def _seeds(text: str) -> list[int]:
@@ -47,11 +45,12 @@ def _seeds(text: str) -> list[int]:
 
 
 def _model(robot, seed: int, how: str):
+    """The joint models and the identification run they come from."""
     if how == "demo":
-        return demo.identify_model(robot, seed)[0]
+        return demo.identify_model(robot, seed)
     period = demo.LEARNING_PERIOD if how == "default" else None  # the demo's run, or training_motion's defaults
     run = robot.execute(training_motion(robot, period=period, seed=seed))
-    return pl.identify(run.command, run.measured, dt=run.dt)
+    return pl.identify(run.command, run.measured, dt=run.dt), run
 
 
 def _actions(learned) -> int:
@@ -61,10 +60,10 @@ def _actions(learned) -> int:
 def one_seed(seed: int, iterations: int, how: str, feedforward: str = "paper") -> dict:
     t0 = time.perf_counter()
     robot = ManutecR3(seed=seed)
-    model = _model(robot, seed, how)
+    model, excitation = _model(robot, seed, how)
     table1_learning = demo.learn_table1(robot, model, iterations, progress=False)
     training = demo.learn_training_path(robot, model, iterations, progress=False)
-    ff = demo.fit_feedforward(training, model) if feedforward == "paper" else Feedforward(**OURS).fit(training.q_des, training.learned.commands, model=model)
+    ff = demo.fit_feedforward(training, model) if feedforward == "paper" else demo.fit_ours(training, model, excitation)
     limited: list[str] = []
     table1 = demo.table1_result(robot, table1_learning, ff, limited).table()
     table2 = [row.table() for row in demo.table2_rows(robot, ff, limited)]
@@ -108,7 +107,7 @@ def main(argv=None) -> None:
         "default-motion": "pl.identify defaults on training_motion defaults",
     }
     print(
-        f"{iterations} iterations, model: {how[args.identify]}, feedforward: {'eq. (4) (the demo)' if args.feedforward == 'paper' else f'Feedforward(**{OURS})'}"
+        f"{iterations} iterations, model: {how[args.identify]}, feedforward: {'eq. (4) (the demo)' if args.feedforward == 'paper' else 'ours (demo.fit_ours)'}"
     )
     print("paper: Table 1 learned commands pose/path/trailing 0.069/0.046/0.051 mm, feedforward 0.216 mm; Table 2 per row")
     head = f"{'seed':>4} {'model':>5} {'n_g':<22} {'T1 learned pose/path/trail mm':>29} {'worst joint':>12} {'T1 ff':>6} {'train':>6} {'T2 mean':>7} {'T2 worst':>10} {'above':>5} {'runs':>6} {'acts':>5} {'s':>5}"
