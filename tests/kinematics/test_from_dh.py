@@ -6,6 +6,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+from jacobian_check import assert_jacobian_is_central_differences
 from urdf_files import UR5E_DH, UR5E_LIMITS
 
 import pathlearn as pl
@@ -40,11 +41,6 @@ def arms():
         "ur5e moved": pl.kinematics.Kinematics(**ur5e, tool_offset=(0.05, 0.0, 0.1), base=MOUNT, tool_rotation=TOOL_ROTATION),
         "r3 moved": pl.kinematics.Kinematics(**r3, tool_offset=(0.0, 0.0, 0.25), base=MOUNT, tool_rotation=TOOL_ROTATION),
     }
-
-
-def _angular_from_rotations(R_plus, R_minus, h):
-    W = (R_plus - R_minus) / (2 * h) @ ((R_plus + R_minus) / 2).T
-    return np.array([W[2, 1], W[0, 2], W[1, 0]])
 
 
 # TCP positions worked out by hand from the published table (UR5E_DH): at q = 0 the arm lies
@@ -108,15 +104,7 @@ def test_a_base_and_a_tool_rotation_move_and_turn_the_tcp(arms, rng):
 @settings(max_examples=60, deadline=None)
 @given(q=arrays(np.float64, 6, elements=st.floats(-3.0, 3.0)), arm=st.sampled_from(["ur5e", "ur5e moved", "r3 moved"]))
 def test_jacobian_equals_central_differences(arms, q, arm):
-    kin = arms[arm]
-    h = 1e-6
-    J = kin.jacobian(q)
-    for i in range(6):
-        dq = np.zeros(6)
-        dq[i] = h
-        (p1, R1), (p0, R0) = kin.forward(q + dq), kin.forward(q - dq)
-        np.testing.assert_allclose(J[:3, i], (p1 - p0) / (2 * h), rtol=0, atol=1e-8)
-        np.testing.assert_allclose(J[3:, i], _angular_from_rotations(R1, R0, h), rtol=0, atol=1e-8)
+    assert_jacobian_is_central_differences(arms[arm], q)
 
 
 @settings(max_examples=100, deadline=None)

@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+from jacobian_check import assert_jacobian_is_central_differences
 from urdf_files import DATA, FILES, UR5E_DH, UR5E_LIMITS, _joint, rpy, urdf
 
 import pathlearn as pl
@@ -27,11 +28,6 @@ TABLE_KEYS = ("d", "a", "alpha", "theta_offset")
 @pytest.fixture(scope="module")
 def ur5e():
     return pl.kinematics.from_dh(UR5E_DH)
-
-
-def _angular_from_rotations(R_plus, R_minus, h):
-    W = (R_plus - R_minus) / (2 * h) @ ((R_plus + R_minus) / 2).T
-    return np.array([W[2, 1], W[0, 2], W[1, 0]])
 
 
 def _yourdfpy_tip(path, tip, q, base="base_link"):
@@ -222,15 +218,7 @@ def test_the_mounted_r3_keeps_the_analytic_inverse(arms, mounted_r3_path):
 @settings(max_examples=60, deadline=None)
 @given(q=arrays(np.float64, 6, elements=st.floats(-3.0, 3.0)), arm=st.sampled_from(["r3 urdf", "r3 mounted", "ur5e dh", "ur5e urdf flange"]))
 def test_jacobian_equals_central_differences(arms, q, arm):
-    kin = arms[arm]
-    h = 1e-6
-    J = kin.jacobian(q)
-    for i in range(6):
-        dq = np.zeros(6)
-        dq[i] = h
-        (p1, R1), (p0, R0) = kin.forward(q + dq), kin.forward(q - dq)
-        np.testing.assert_allclose(J[:3, i], (p1 - p0) / (2 * h), rtol=0, atol=1e-8)
-        np.testing.assert_allclose(J[3:, i], _angular_from_rotations(R1, R0, h), rtol=0, atol=1e-8)
+    assert_jacobian_is_central_differences(arms[arm], q)
 
 
 # ---------------------------------------------------------------------------------- inverses
