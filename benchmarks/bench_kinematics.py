@@ -47,6 +47,7 @@ Prints figures, asserts nothing. Run:
 from __future__ import annotations
 
 import argparse
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -58,26 +59,17 @@ import pathlearn as pl
 from pathlearn.errors import LimitError
 from pathlearn.kinematics import serial
 
-#: UR5e classical DH table, rows [a (m), alpha (rad), d (m), theta_offset (rad)], from Universal
-#: Robots, "DH parameters for calculations of kinematics and dynamics" (support article 45257);
-#: the same as tests/kinematics/urdf_files.py's UR5E_DH.
-UR5E_DH = np.array(
-    [
-        [0.0, np.pi / 2, 0.1625, 0.0],
-        [-0.425, 0.0, 0.0, 0.0],
-        [-0.3922, 0.0, 0.0, 0.0],
-        [0.0, np.pi / 2, 0.1333, 0.0],
-        [0.0, -np.pi / 2, 0.0997, 0.0],
-        [0.0, 0.0, 0.0996, 0.0],
-    ]
-)
-#: UR5e joint ranges (rad) of ur_description's joint_limits.yaml: +-2 pi, the elbow +-pi.
-UR5E_LIMITS = np.array([2 * np.pi, 2 * np.pi, np.pi, 2 * np.pi, 2 * np.pi, 2 * np.pi])
+#: The kinematics tests' folder: the UR5e's published DH table (urdf_files.UR5E_DH, cited
+#: there) and the URDF written from it.
+TESTS = Path(__file__).resolve().parent.parent / "tests" / "kinematics"
+sys.path.insert(0, str(TESTS))
+from urdf_files import UR5E_DH, UR5E_LIMITS  # noqa: E402
+
 #: A UR5e configuration with the tool pointing down in front of the base (the path's centre).
 UR5E_HOME = np.array([0.0, -1.9, 1.9, -1.571, -1.571, 0.0])
 #: m: the r3's a4 in the numerical variant (0 in the real table).
 A4_OFFSET = 1e-6
-URDF = Path(__file__).resolve().parent.parent / "tests" / "kinematics" / "data" / "ur5e.urdf"
+URDF = TESTS / "data" / "ur5e.urdf"
 DELTAS = (0.1, 0.5, 1.0)
 PATH_SECONDS, PATH_DT, RADIUS, SPEED = 3.5, 0.008, 0.15, 0.375
 
