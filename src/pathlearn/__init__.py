@@ -11,7 +11,7 @@ simulator until it is needed.
 from importlib import import_module
 
 from .errors import ExcitationError, FormatError, LimitError, NonFiniteError, NotFittedError, PeriodError, ShapeError
-from .interfaces import JointLimits, PositionControlledRobot, Run, TimeSeries
+from .interfaces import JointLimits, PositionControlledRobot, Run, TcpMeasurement, TcpSensor, TimeSeries
 
 __version__ = "0.1.0"
 
@@ -37,6 +37,8 @@ __all__ = [
     "PositionControlledRobot",
     "Run",
     "ShapeError",
+    "TcpMeasurement",
+    "TcpSensor",
     "TimeSeries",
     *sorted(_SUBMODULES),
     *sorted(_LAZY),

@@ -2,5 +2,6 @@
 
 from .robot import JointLimits, PositionControlledRobot, Run
 from .series import TimeSeries
+from .tcp import TcpMeasurement, TcpSensor
 
-__all__ = ["JointLimits", "PositionControlledRobot", "Run", "TimeSeries"]
+__all__ = ["JointLimits", "PositionControlledRobot", "Run", "TcpMeasurement", "TcpSensor", "TimeSeries"]
