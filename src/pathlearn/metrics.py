@@ -188,7 +188,7 @@ def _nearest(curve, start, refine, window, n_seg, points, k0, p_des, path, trail
         guess = best_g // refine + 1
 
 
-def path_errors(kinematics, q_des, q_actual, *, window: int = 64, refine: int = 8) -> PathErrors:
+def path_errors(kinematics, q_des, q_actual, *, p_actual=None, window: int = 64, refine: int = 8) -> PathErrors:
     """Error criteria of ``q_actual`` against ``q_des``, both ``(n_samples, n_joints)`` rad.
 
     Time and memory grow linearly with ``n_samples`` (the refined curve is built and searched
@@ -198,6 +198,9 @@ def path_errors(kinematics, q_des, q_actual, *, window: int = 64, refine: int = 
     ----------
     kinematics : Kinematics, gives the TCP position for joint angles
     q_des, q_actual : (n_samples, n_joints) rad, at the same instants
+    p_actual : (n_samples, 3) m, optional
+        The TCP positions measured by an external sensor (e.g. :func:`pathlearn.sensing.align`'s,
+        gaps filled): the Cartesian errors are then of these instead of ``kinematics.position(q_actual)``.
     window : int, samples either side of k in which the nearest curve point is searched
     refine : int, spline points per sample for the desired curve
 
@@ -218,7 +221,12 @@ def path_errors(kinematics, q_des, q_actual, *, window: int = 64, refine: int = 
     window = as_count("window", window, minimum=1)
     refine = as_count("refine", refine, minimum=1)
     p_des = np.ascontiguousarray(kinematics.position(q_des), dtype=np.float64)
-    p_act = np.ascontiguousarray(kinematics.position(q_actual), dtype=np.float64)
+    if p_actual is None:
+        p_act = np.ascontiguousarray(kinematics.position(q_actual), dtype=np.float64)
+    else:
+        p_act = as_signal("p_actual", p_actual, n_joints=3, column="coordinate")
+        if p_act.shape[0] != q_des.shape[0]:
+            raise ShapeError(f"p_actual: expected {q_des.shape[0]} rows like q_des, got {p_act.shape[0]}")
     path, trailing = _curve_errors(kinematics, q_des, p_act, p_des, window, refine)
     joint = np.abs(np.subtract(q_des, q_actual, out=q_actual), out=q_actual)  # q_actual is our own copy
     return PathErrors(joint=joint, pose=np.linalg.norm(p_act - p_des, axis=1), path=path, trailing=trailing)

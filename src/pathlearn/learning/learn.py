@@ -11,11 +11,12 @@ from tqdm.auto import tqdm
 from .._validation import as_count, as_positive, as_signal, as_stride, as_vector, check_period
 from ..errors import ExcitationError, PeriodError, ShapeError
 from ..identification import JointModels, refine
-from ..interfaces import PositionControlledRobot, Run
+from ..interfaces import PositionControlledRobot, Run, TcpMeasurement, TcpSensor
 from ..metrics import path_errors
 from .inverse_kalman import choose_prior
 from .limits import Corrector
 from .result import Iteration, LearnResult, Update
+from .sensed import ARM_JOINTS, sensed_errors
 
 __all__ = ["learn_path"]
 
@@ -117,6 +118,9 @@ def learn_path(
     max_deviation=0.2,
     patience: int | None = 5,
     q_cutoff: float | None = None,
+    sensor: TcpSensor | None = None,
+    sensed_joints=None,
+    sensor_bandwidth: float | None = 5.0,
     progress: bool = True,
 ) -> LearnResult:
     """Learn the commands that make ``robot`` follow ``q_des`` (eqs. 2-3), iteratively.
@@ -179,6 +183,26 @@ def learn_path(
         step has shrunk below 2⁻⁸ on every joint; None: always run ``iterations``.
     q_cutoff : float, Hz, optional
         Cut-off of the optional Q-filter.
+    sensor : TcpSensor, optional
+        An external measurement of the TCP (``sensor.measure(run) -> TcpMeasurement`` after each
+        run, e.g. :class:`pathlearn.sim.LaserTracker`, or a tracker's logs): the learning then
+        brings the *sensed* error down, gear deflection included, instead of the encoders'.
+        Each measurement is aligned to the run's clock and rows (:func:`pathlearn.sensing.align`:
+        clock offset and drift estimated from the motion, the samples around each row averaged,
+        rows in a dropout filled); the difference between the sensed TCP and the one the
+        encoders predict is mapped onto ``sensed_joints`` by damped least squares through the
+        Jacobian (:mod:`pathlearn.learning.sensed`). Acceptance, ``Iteration.joint_mean`` and
+        ``Iteration.cartesian`` then use these sensed errors, ``Iteration.encoder_cartesian``
+        keeps the encoders' view, ``Iteration.alignment`` the alignment and
+        ``LearnResult.measurements`` every measurement. Needs ``kinematics``.
+    sensed_joints : sequence of int, optional
+        The joints the sensed error is mapped onto. Default: the arm, joints 0-2, for a
+        position-only sensor (the wrist keeps its encoder errors); all joints when the sensor
+        measures the orientation too.
+    sensor_bandwidth : float, Hz, or None
+        What the encoders miss is learned below this frequency (a zero-phase low-pass, which
+        also keeps the sensor's noise out): above it the encoders' models do not predict the
+        links (elastic gears ringing). None: as sensed. See :mod:`pathlearn.learning.sensed`.
     progress : bool
         Show a progress bar.
 
@@ -226,6 +250,21 @@ def learn_path(
     kinematics = kinematics if kinematics is not None else getattr(robot, "kinematics", None)
     if kinematics is not None and not callable(getattr(kinematics, "position", None)):
         raise TypeError(f"kinematics: expected a pathlearn.kinematics.Kinematics (with position(q)), got {type(kinematics).__name__}")
+    if sensor is not None:
+        if not isinstance(sensor, TcpSensor):
+            raise TypeError(f"sensor: expected a pathlearn.TcpSensor (with measure(run) -> TcpMeasurement), got {type(sensor).__name__}")
+        if kinematics is None:
+            raise ValueError("kinematics: learning from a sensor needs the robot's kinematics (the robot has none: pass kinematics=)")
+    if sensed_joints is not None:
+        if sensor is None:
+            raise ValueError("sensed_joints: only meaningful with a sensor, got sensor=None")
+        sensed_joints = tuple(sorted({as_count("sensed_joints", j) for j in np.atleast_1d(sensed_joints).tolist()}))
+        if not sensed_joints or sensed_joints[-1] >= n:
+            raise ValueError(f"sensed_joints: expected joints among 0..{n - 1}, got {sensed_joints}")
+    if sensor_bandwidth is not None:
+        sensor_bandwidth = as_positive("sensor_bandwidth", sensor_bandwidth)
+        if sensor_bandwidth >= 0.5 / robot.dt:
+            raise ValueError(f"sensor_bandwidth: expected a frequency below the Nyquist frequency {0.5 / robot.dt:g} Hz, got {sensor_bandwidth} Hz")
     resolution = as_vector("robot.resolution", robot.resolution, size=n, item="joint")
     noise = np.maximum.reduce([model.noise_std, resolution / np.sqrt(12.0), np.full(n, 1e-12)])
     robot_noise = as_vector("robot.noise_std", getattr(robot, "noise_std", 0.0), size=n, item="joint")
@@ -234,16 +273,59 @@ def learn_path(
 
     runs: list[Run] = []
     history: list[Iteration] = []
+    measurements: list[TcpMeasurement] = []
 
     def record(commands, best_crit, limited, update, actions):
+        nonlocal noise, floor
         run = _checked_run(robot, robot.execute(commands), commands)
-        err = q_des - run.measured
-        crit = float(np.sum(np.mean(err**2, axis=0) / noise**2))
-        cart = path_errors(kinematics, q_des, run.measured) if kinematics is not None else None
-        accepted = crit < best_crit
         runs.append(run)
-        history.append(Iteration(len(history), accepted, crit, np.mean(np.abs(err), axis=0), np.max(np.abs(err), axis=0), limited, update, cart, actions))
+        alignment = encoders = None
+        if sensor is None:
+            err = q_des - run.measured
+            cart = path_errors(kinematics, q_des, run.measured) if kinematics is not None else None
+        else:
+            err, cart, encoders, alignment = sensed(run)
+            if not history:  # the sensor's noise, mapped onto the joints, is a floor of theirs
+                noise = np.maximum(noise, sensor_floor)
+                floor = np.hypot(floor, sensor_floor)
+        crit = float(np.sum(np.mean(err**2, axis=0) / noise**2))
+        accepted = crit < best_crit
+        history.append(
+            Iteration(
+                len(history), accepted, crit, np.mean(np.abs(err), axis=0), np.max(np.abs(err), axis=0), limited, update, cart, actions, encoders, alignment
+            )
+        )
         return err, crit, accepted
+
+    sensor_floor = np.zeros(n)
+
+    def sensed(run: Run):
+        """(joint errors, sensed Cartesian errors, encoder Cartesian errors, alignment) of ``run``."""
+        from ..sensing import align
+
+        nonlocal sensor_floor
+        measurement = sensor.measure(run)  # type: ignore[union-attr]
+        if not isinstance(measurement, TcpMeasurement):
+            raise TypeError(f"sensor: measure() returned {type(measurement).__name__}, expected a pathlearn.TcpMeasurement")
+        measurements.append(measurement)
+        alignment = align(measurement, run, kinematics)
+        joints = sensed_joints if sensed_joints is not None else (tuple(range(n)) if alignment.orientation is not None else ARM_JOINTS)
+        view = sensed_errors(
+            kinematics,
+            q_des,
+            run.measured,
+            alignment.position,
+            alignment.valid,
+            joints=joints,
+            dt=robot.dt,
+            bandwidth=sensor_bandwidth,
+            orientation=alignment.orientation,
+        )
+        per_row = alignment.residual_std / np.sqrt(max(measurement.n_samples / max(int(alignment.valid.sum()), 1), 1.0))
+        sensor_floor = view.noise_gain * per_row
+        cart = path_errors(kinematics, q_des, run.measured, p_actual=view.position)
+        cart = type(cart)(joint=np.abs(view.joint), pose=cart.pose, path=cart.path, trailing=cart.trailing)
+        return view.joint, cart, path_errors(kinematics, q_des, run.measured), alignment
 
     best_err, best_crit, _ = record(q_des, np.inf, (), None, ())
     best, reference, since_progress = 0, best_crit, 0
@@ -351,7 +433,9 @@ def learn_path(
                     stop_reason = f"the step fell below {_MIN_STEP:g} on every joint"
                     break
     except (Exception, KeyboardInterrupt) as exc:  # nothing is lost: the runs so far ride on the error
-        exc.learned = LearnResult(tuple(runs), tuple(history), best, f"stopped: {type(exc).__name__}: {exc}")  # type: ignore[union-attr]
+        if len(history) < len(runs):  # the sensor failed on the last run: keep the runs it saw
+            runs.pop()
+        exc.learned = LearnResult(tuple(runs), tuple(history), best, f"stopped: {type(exc).__name__}: {exc}", measurements=tuple(measurements[: len(runs)]))  # type: ignore[union-attr]
         raise
     above = [j for j in range(n) if rms_best(j) > _ABOVE_NOISE * floor[j]]
     speed_scale, held = 1.0, [j for j in above if bound[j]]
@@ -375,4 +459,6 @@ def learn_path(
         stop_reason += "; above their noise level: " + ", ".join(
             f"joint {j} at {rms_best(j) * 1e3:.3g} mrad rms ({rms_best(j) / floor[j]:.0f}x)" for j in above
         )
-    return LearnResult(runs=tuple(runs), history=tuple(history), best_iteration=best, stop_reason=stop_reason, speed_scale=speed_scale)
+    return LearnResult(
+        runs=tuple(runs), history=tuple(history), best_iteration=best, stop_reason=stop_reason, speed_scale=speed_scale, measurements=tuple(measurements)
+    )

@@ -9,18 +9,23 @@ import numpy as np
 
 from .. import _npzfile
 from .._validation import readonly
-from ..interfaces import Run
+from ..interfaces import Run, TcpMeasurement
 from ..metrics import PathErrors
 
 __all__ = ["LearnResult", "Iteration", "Update"]
 
 #: 2: ``Iteration.actions`` and ``LearnResult.speed_scale`` (version 1 files read with none and 1.0).
-FORMAT_VERSION = 2
+#: 3: learning from a sensor: ``LearnResult.measurements``, ``Iteration.encoder_cartesian`` and
+#: ``Iteration.alignment`` (older files read with none).
+FORMAT_VERSION = 3
 _FORMAT = "pathlearn.LearnResult"
 #: The arrays of a Run a file may hold (``command`` and ``measured`` always).
 _RUN_ARRAYS = ("command", "measured", "true", "wrench", "received", "latency", "late", "missed", "sequence")
 _UPDATE_ARRAYS = ("noise_std", "prior_std", "smoothness", "step")
 _ERROR_ARRAYS = ("joint", "pose", "path", "trailing")
+_MEASUREMENT_ARRAYS = ("time", "position", "orientation")
+_ALIGNMENT_ARRAYS = ("position", "valid", "orientation")
+_ALIGNMENT_NUMBERS = ("offset", "drift", "residual_std")
 _UNITS = {
     "command": "rad",
     "measured": "rad",
@@ -33,6 +38,8 @@ _UNITS = {
     "joint_mean": "rad",
     "joint_max": "rad",
     "cartesian": "rad (joint), m (pose, path, trailing)",
+    "measurement": "s (time, the sensor's clock), m (position), quaternion w, x, y, z (orientation)",
+    "alignment": "m (position), s (offset), 1 (drift), m (residual_std)",
 }
 
 
@@ -73,13 +80,18 @@ class Iteration:
         nothing)
     update : Update or None (for index 0)
     cartesian : PathErrors or None, Cartesian errors of the measured positions when kinematics
-        are known
+        are known: with a sensor, of the positions it saw (and ``joint`` the errors learned from,
+        the sensed error mapped onto the joints)
     actions : tuple of str, what the learner saw and did before this trial because a joint
         stalled above its noise level (its error did not fall, or the model explained little of
         it; whether the limits reduced its last correction): the prior searched afresh or the
         model refined from the runs so far (dead time, number of taps, how much of the error it
         explains) and the step reset, or that neither helped and the step it keeps; empty if
         nothing
+    encoder_cartesian : PathErrors or None, with a sensor: the Cartesian errors the encoders see
+        (what the run would report without it)
+    alignment : pathlearn.sensing.TcpAlignment or None, with a sensor: its measurement of this
+        run on the run's rows and clock
     """
 
     index: int
@@ -91,6 +103,8 @@ class Iteration:
     update: Update | None
     cartesian: PathErrors | None
     actions: tuple[str, ...] = ()
+    encoder_cartesian: PathErrors | None = None
+    alignment: object | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "joint_mean", readonly(self.joint_mean))
@@ -114,6 +128,8 @@ class LearnResult:
         speed and acceleration limits when these held the learning back (< 1: run the path
         slower, e.g. ``pathlearn.paths.retime(path, learned.speed_scale)``, and learn it again);
         1.0 when the limits never bound a joint that ended above its noise level
+    measurements : tuple of TcpMeasurement, learned from a sensor: its measurement of every run
+        (``measurements[i]`` of ``runs[i]``), as it came; empty without a sensor
     """
 
     runs: tuple[Run, ...]
@@ -121,6 +137,12 @@ class LearnResult:
     best_iteration: int
     stop_reason: str
     speed_scale: float = 1.0
+    measurements: tuple[TcpMeasurement, ...] = ()
+
+    @property
+    def sensed(self) -> bool:
+        """Whether the path was learned from an external sensor's measurements."""
+        return bool(self.measurements)
 
     @property
     def best_run(self) -> Run:
@@ -163,8 +185,15 @@ class LearnResult:
             arrays[f"it{i}_joint_max"] = np.asarray(it.joint_max)
             if it.update is not None:
                 arrays.update({f"it{i}_update_{name}": np.asarray(getattr(it.update, name)) for name in _UPDATE_ARRAYS})
-            if it.cartesian is not None:
-                arrays.update({f"it{i}_cartesian_{name}": np.asarray(getattr(it.cartesian, name)) for name in _ERROR_ARRAYS})
+            for field in ("cartesian", "encoder_cartesian"):
+                errors = getattr(it, field)
+                if errors is not None:
+                    arrays.update({f"it{i}_{field}_{name}": np.asarray(getattr(errors, name)) for name in _ERROR_ARRAYS})
+            alignment = None
+            if it.alignment is not None:
+                present = [name for name in _ALIGNMENT_ARRAYS if getattr(it.alignment, name) is not None]
+                arrays.update({f"it{i}_alignment_{name}": np.asarray(getattr(it.alignment, name)) for name in present})
+                alignment = {"arrays": present, **{name: float(getattr(it.alignment, name)) for name in _ALIGNMENT_NUMBERS}}
             history.append(
                 {
                     "index": it.index,
@@ -174,8 +203,15 @@ class LearnResult:
                     "actions": list(it.actions),
                     "update": it.update is not None,
                     "cartesian": it.cartesian is not None,
+                    "encoder_cartesian": it.encoder_cartesian is not None,
+                    "alignment": alignment,
                 }
             )
+        measurements = []
+        for i, m in enumerate(self.measurements):
+            present = [name for name in _MEASUREMENT_ARRAYS if getattr(m, name) is not None]
+            arrays.update({f"measurement{i}_{name}": np.asarray(getattr(m, name)) for name in present})
+            measurements.append(present)
         meta = {
             "format": _FORMAT,
             "format_version": FORMAT_VERSION,
@@ -185,13 +221,15 @@ class LearnResult:
             "speed_scale": float(self.speed_scale),
             "runs": runs,
             "history": history,
+            "measurements": measurements,
         }
         return _npzfile.write(path, meta, arrays)
 
     @classmethod
     def load(cls, path) -> LearnResult:
         """Read a result written by :meth:`save`; the round trip is exact. Files of format
-        version 1 (before ``actions`` and ``speed_scale``) read with no actions and scale 1.0.
+        version 1 (before ``actions`` and ``speed_scale``) read with no actions and scale 1.0,
+        versions 1-2 without sensor measurements.
         ``path`` is read as given when it is a file, else with ``.npz`` appended.
 
         Raises ``FileNotFoundError`` for a missing file and :class:`~pathlearn.FormatError`
@@ -201,6 +239,7 @@ class LearnResult:
 
         path, meta, data = _npzfile.read(path, _FORMAT, (1, FORMAT_VERSION))
         v1 = meta["format_version"] == 1
+        before_sensors = meta["format_version"] < 3
         with _npzfile.reading(path):
             runs = []
             for i, r in enumerate(meta["runs"]):
@@ -218,7 +257,17 @@ class LearnResult:
             history = []
             for i, h in enumerate(meta["history"]):
                 update = Update(**{name: data[f"it{i}_update_{name}"] for name in _UPDATE_ARRAYS}) if h["update"] else None
-                cartesian = PathErrors(**{name: data[f"it{i}_cartesian_{name}"] for name in _ERROR_ARRAYS}) if h["cartesian"] else None
+                cartesian, encoders = (
+                    PathErrors(**{name: data[f"it{i}_{field}_{name}"] for name in _ERROR_ARRAYS}) if h.get(field, False) else None
+                    for field in ("cartesian", "encoder_cartesian")
+                )
+                alignment = None
+                if not before_sensors and h["alignment"] is not None:
+                    from ..sensing import TcpAlignment
+
+                    a = h["alignment"]
+                    fields = {name: data[f"it{i}_alignment_{name}"] for name in a["arrays"]}
+                    alignment = TcpAlignment(**fields, **{name: float(a[name]) for name in _ALIGNMENT_NUMBERS})
                 history.append(
                     Iteration(
                         index=int(h["index"]),
@@ -230,6 +279,8 @@ class LearnResult:
                         update=update,
                         cartesian=cartesian,
                         actions=() if v1 else tuple(str(x) for x in h["actions"]),
+                        encoder_cartesian=encoders,
+                        alignment=alignment,
                     )
                 )
             best = meta["best_iteration"]
@@ -240,4 +291,18 @@ class LearnResult:
             speed_scale = 1.0 if v1 else meta["speed_scale"]
             if isinstance(speed_scale, bool) or not isinstance(speed_scale, (int, float)) or not 0 < speed_scale <= 1:
                 raise ValueError(f"speed_scale: expected a number in (0, 1], got {speed_scale!r}")
-            return cls(runs=tuple(runs), history=tuple(history), best_iteration=best, stop_reason=str(meta["stop_reason"]), speed_scale=float(speed_scale))
+            measurements = ()
+            if not before_sensors:
+                measurements = tuple(
+                    TcpMeasurement(**{name: data[f"measurement{i}_{name}"] for name in present}) for i, present in enumerate(meta["measurements"])
+                )
+                if measurements and len(measurements) != len(runs):
+                    raise ValueError(f"{len(measurements)} sensor measurements for {len(runs)} runs, expected one per run")
+            return cls(
+                runs=tuple(runs),
+                history=tuple(history),
+                best_iteration=best,
+                stop_reason=str(meta["stop_reason"]),
+                speed_scale=float(speed_scale),
+                measurements=measurements,
+            )
