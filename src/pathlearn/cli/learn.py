@@ -17,16 +17,23 @@ qy, qz]`, through the robot file's kinematics). --commands also writes the best 
 `time, command_1..command_n` for a controller that replays files, --log that run's log (`time,
 command_i, measured_i`), both in rad or, with --degrees, in degrees (the -o file is in rad).
 
+--sensor-log 'tracker/run{run}.csv' learns the error an external sensor (a laser tracker) saw
+instead of the encoders': after each run it waits (--sensor-wait, default 600 s) for that run's
+log (`time, x, y, z[, qw, qx, qy, qz]`, the sensor's own clock and time stamps, m or with
+--sensor-unit mm; {run} counts the runs from 0), aligns it to the run's clock and learns from it
+(pl.learn_path(..., sensor=pl.io.TcpLog(...))). The robot file needs [kinematics].
+
 A failure of the robot (its controller stopped, fell silent) exits 1 and writes nothing to -o;
 the runs done until then go next to it as NAME.partial.npz (for -o learned.npz:
 learned.partial.npz, or learned.partial-2.npz, ... if that exists: never replaced).
 
 example:
   pathlearn learn path.csv --robot robot.toml --model model.npz -o learned.npz --iterations 10
+  pathlearn learn path.csv --robot robot.toml --model model.npz -o learned.npz --sensor-log 'tracker/run{run}.csv' --sensor-unit mm
 """
 
 #: pl.learn_path's arguments as the command line calls them.
-FLAGS = {"iterations": "--iterations", "max_deviation": "--max-deviation"}
+FLAGS = {"iterations": "--iterations", "max_deviation": "--max-deviation", "pattern": "--sensor-log", "wait": "--sensor-wait", "kinematics": "--robot"}
 
 
 def run(args) -> int:
@@ -48,26 +55,37 @@ def run(args) -> int:
         model = pl.JointModels.load(args.model)
     same_period(f"--model: {args.model}", "identified from commands", model.command_dt, "the robot's period", bot.dt, source=args.robot)
     q_des, path = joint_path("path", args.path, bot.dt, bot=bot, degrees=args.degrees, robot_file=args.robot)
+    sensor = None
+    if args.sensor_log is not None:
+        if getattr(bot, "kinematics", None) is None:
+            raise ValueError(f"--sensor-log: learning from a sensor needs the robot's kinematics: {args.robot} has no [kinematics]")
+        try:
+            sensor = pl.io.TcpLog(args.sensor_log, unit=args.sensor_unit, wait=args.sensor_wait, on_wait=lambda text: print(text, file=sys.stderr, flush=True))
+        except ValueError as exc:
+            raise as_flags(exc, FLAGS) from None
     adapter = isinstance(bot, ControllerAdapter)
     if adapter and not args.no_progress:
         print(connecting(bot), file=sys.stderr, flush=True)
     try:
         with bot if adapter else contextlib.nullcontext():  # with an adapter: its port released whatever happens
-            result = pl.learn_path(bot, q_des, model, iterations=args.iterations, max_deviation=args.max_deviation, progress=not args.no_progress)
-    except OSError as exc:
-        if not adapter:
-            raise
-        raise bind_error(args.robot, exc) from None
-    except ValueError as exc:
-        raise as_flags(exc, {**FLAGS, "q_des": f"{args.path}: the path"}) from None
-    except (RuntimeError, KeyboardInterrupt) as exc:
+            result = pl.learn_path(
+                bot, q_des, model, iterations=args.iterations, max_deviation=args.max_deviation, sensor=sensor, progress=not args.no_progress
+            )
+    except (Exception, KeyboardInterrupt) as exc:
         partial = getattr(exc, "learned", None)
-        if partial is not None:  # the runs so far are kept beside -o; main reports the failure (exit 1)
+        if partial is not None:  # the runs so far are kept beside -o; main reports the failure
             save_partial(out, f"the {len(partial.runs)} runs done", partial.save)
+        if isinstance(exc, OSError) and adapter and partial is None:
+            raise bind_error(args.robot, exc) from None
+        if isinstance(exc, ValueError):
+            raise as_flags(exc, {**FLAGS, "q_des": f"{args.path}: the path"}) from None
         raise
     for it in result.history:
         mark = "*" if it.index == result.best_iteration else ("accepted" if it.accepted else "")
-        print(f"  run {it.index:3d}  criterion {it.criterion:12.4g}  mean |e| {1e3 * float(it.joint_mean.mean()):9.4f} mrad  {mark}")
+        sensed = ""
+        if it.encoder_cartesian is not None:
+            sensed = f"  sensed pose error {1e3 * it.cartesian.pose_mean:8.4f} mm (encoders {1e3 * it.encoder_cartesian.pose_mean:8.4f} mm)"
+        print(f"  run {it.index:3d}  criterion {it.criterion:12.4g}  mean |e| {1e3 * float(it.joint_mean.mean()):9.4f} mrad{sensed}  {mark}")
         for text in it.limited:
             print(f"           limits: {note(text, dt=bot.dt, start=path.start_time)}")
         for text in it.actions:
@@ -99,6 +117,14 @@ def add(sub, formatter) -> None:
     p.add_argument(
         "--degrees", action="store_true", help="the joint path's angles are in degrees, and so are the tables --commands and --log write (-o stays in rad)"
     )
+    p.add_argument(
+        "--sensor-log",
+        default=None,
+        metavar="PATTERN",
+        help="learn from an external sensor's logs, one per run: a file name with {run} (from 0), e.g. 'tracker/run{run}.csv'",
+    )
+    p.add_argument("--sensor-unit", choices=("m", "mm"), default="m", help="the unit of the sensor logs' x, y, z (default m)")
+    p.add_argument("--sensor-wait", type=float, default=600.0, help="seconds to wait for each run's sensor log to appear (default 600)")
     p.add_argument("--no-progress", action="store_true", help="do not show the progress bar (nor the wait for a controller's first packet)")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.set_defaults(run=run)

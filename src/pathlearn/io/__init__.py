@@ -16,6 +16,10 @@
   :func:`write_commands`: ``time, command_i`` for a controller that replays files;
   :func:`write_path`: a :class:`pathlearn.paths.Path` as ``time, x, y, z, qw, qx, qy, qz``
   (:mod:`.path_files`).
+- :func:`read_tcp_log`, :func:`write_tcp_log`: an external sensor's log (``time, x, y, z[, qw,
+  qx, qy, qz]``, its own clock, gaps allowed) as a :class:`pathlearn.TcpMeasurement`;
+  :class:`TcpLog`: a sensor reading one such file per run, for ``learn_path(..., sensor=)``
+  (:mod:`.tcp_logs`).
 - Tables are CSV or Parquet by the file's suffix (``.csv``, ``.parquet``, ``.pq``; Parquet needs
   ``pyarrow``, the extra ``pathlearn[parquet]``). ``columns=`` maps our column names to a file's
   (:func:`parse_columns` reads the command line's ``time=t,command=cmd_{}``);
@@ -29,6 +33,7 @@ from ._tables import FORMATS, check_output
 from .logs import read_log, write_log
 from .path_files import PathFile, read_path, write_commands, write_path
 from .robot_file import ManutecR3WithHome, RobotDescription, load_robot, read_robot
+from .tcp_logs import TcpLog, read_tcp_log, write_tcp_log
 
 __all__ = [
     "FORMATS",
@@ -36,12 +41,15 @@ __all__ = [
     "check_output",
     "PathFile",
     "RobotDescription",
+    "TcpLog",
     "load_robot",
     "parse_columns",
     "read_log",
     "read_path",
     "read_robot",
+    "read_tcp_log",
     "write_commands",
     "write_log",
     "write_path",
+    "write_tcp_log",
 ]
