@@ -43,7 +43,9 @@ class TcpMeasurement:
         steps = np.diff(time)
         if np.any(steps <= 0):
             k = int(np.argmax(steps <= 0))
-            raise ValueError(f"time: expected strictly increasing times, got {float(time[k])!r} s then {float(time[k + 1])!r} s at measurements {k} and {k + 1}")
+            raise ValueError(
+                f"time: expected strictly increasing times, got {float(time[k])!r} s then {float(time[k + 1])!r} s at measurements {k} and {k + 1}"
+            )
         position = as_signal("position", self.position, n_joints=3, column="coordinate")
         if position.shape[0] != time.size:
             raise ShapeError(f"position: expected {time.size} rows like time, got {position.shape[0]}")
@@ -65,6 +67,15 @@ class TcpMeasurement:
     @property
     def n_samples(self) -> int:
         return int(self.time.size)
+
+
+def continuous_quaternions(quaternion: np.ndarray) -> np.ndarray:
+    """Unit quaternions (n, 4) ``w, x, y, z`` with signs flipped so that neighbours agree
+    (``q`` and ``-q`` are the same rotation); the first keeps its sign. A fresh array."""
+    quaternion = np.asarray(quaternion, dtype=np.float64)
+    dots = np.einsum("ij,ij->i", quaternion[1:], quaternion[:-1])
+    sign = np.concatenate([[1.0], np.cumprod(np.where(dots < 0, -1.0, 1.0))])
+    return quaternion * sign[:, None]
 
 
 @runtime_checkable
