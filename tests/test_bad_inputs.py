@@ -115,6 +115,18 @@ def tcp():
     return p, R
 
 
+def moving_run():
+    """A 6-joint run that moves joint 0 by 0.3 rad in 1 s between rests (true = measured)."""
+    t = np.arange(200) * 0.008
+    q = home_cmds(200)
+    q[:, 0] += 0.3 * np.clip(t - 0.3, 0.0, 1.0)
+    return pl.Run(dt=0.008, command=q, measured=q, true=q)
+
+
+def tracked():
+    return pl.sim.LaserTracker(kin(), clock_offset=2.0).measure(moving_run())
+
+
 def small_circle(**kwargs):
     x, y, z = tcp()[0]
     return pl.paths.circle(center=(x, y + 0.05, z), radius=0.05, speed=0.2, settle=0.0, **kwargs)
@@ -294,6 +306,35 @@ CASES = [
     ("plant dt", lambda: call(plant, dt=0.0), ValueError, "dt: expected a finite number > 0"),
     ("plant unstable", lambda: call(pl.sim.LinearPlant, [[1.0]], [[1.0, -1.5]]), ValueError, r"a\[0\]: joint 0 is not asymptotically stable"),
     ("plant execute period", lambda: call(plant().execute, q2(dt=0.004)), PE, "commands: sampled every 0.004 s, but robot.dt is 0.008 s"),
+    ("tracker kinematics", lambda: call(pl.sim.LaserTracker, "r3"), TypeError, "kinematics: expected a pathlearn.kinematics.Kinematics"),
+    ("tracker rate", lambda: call(pl.sim.LaserTracker, kin(), rate=-1.0), ValueError, "rate: expected a finite number > 0, got -1.0"),
+    ("tracker dropout", lambda: call(pl.sim.LaserTracker, kin(), dropout=1.5), ValueError, r"dropout: expected a fraction of lost samples in \[0, 1\)"),
+    ("tracker station", lambda: call(pl.sim.LaserTracker, kin(), station=[1.0, np.nan, 0.0]), NF, "station: coordinate 1 is nan"),
+    (
+        "tracker real run",
+        lambda: call(pl.sim.LaserTracker(kin()).measure, pl.Run(dt=0.008, command=home_cmds(), measured=home_cmds())),
+        ValueError,
+        "run.true: is None",
+    ),
+    (
+        "align measurement",
+        lambda: call(pl.sensing.align, home_cmds(), moving_run(), kin()),
+        TypeError,
+        "measurement: expected a pathlearn.TcpMeasurement, got ndarray",
+    ),
+    ("align window", lambda: call(pl.sensing.align, tracked(), moving_run(), kin(), window=0.0), ValueError, "window: expected a finite number > 0, got 0.0"),
+    (
+        "align drift",
+        lambda: call(pl.sensing.align, tracked(), moving_run(), kin(), drift="fast"),
+        ValueError,
+        r"drift: expected a real number \(clock rate minus 1\), got 'fast'",
+    ),
+    (
+        "align offset",
+        lambda: call(pl.sensing.align, tracked(), moving_run(), kin(), offset=40.0),
+        ValueError,
+        "measurement: does not overlap the run with the offset given",
+    ),
     # ------------------------------------------------------------ paths and kinematics
     (
         "path zero rotations",
