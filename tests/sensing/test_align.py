@@ -125,6 +125,20 @@ def test_an_offset_of_hours_is_found_and_a_known_drift_is_kept(r3_circle):
     assert guessed.offset == pytest.approx(a.offset, abs=1e-9)
 
 
+def test_a_long_run_with_a_large_drift(r3_kinematics):
+    # 120 s of repeated moves, the tracker 500 ppm fast: 60 ms gained over the run, which the
+    # coarse search (drift ignored) leaves to the fine fit
+    plant = pl.sim.LinearPlant(np.tile([0.2, 0.5, 0.3], (6, 1)), n_t=2)
+    move = pl.paths.cycloidal_profile(1.0, 0.5, 5.0, plant.dt)
+    s = np.tile(np.concatenate([np.zeros(40), move, np.ones(40), move[::-1]]), 24)
+    run = plant.execute(HOME + s[:, None] * MOVE)
+    assert run.n_samples * run.dt > 120
+    tracker = pl.sim.LaserTracker(r3_kinematics, latency=0.005, clock_offset=0.3, clock_drift=500e-6, dropout=0.01)
+    a = pl.sensing.align(tracker.measure(run), run, r3_kinematics)
+    assert np.abs(clock_error(a, tracker, run)[a.valid]).max() < 10e-6  # 3 us
+    assert a.drift == pytest.approx(500e-6, abs=1e-6)
+
+
 def test_orientations_are_resampled_at_the_rows(r3_kinematics, plant):
     tracker = pl.sim.LaserTracker(r3_kinematics, noise_std=0.0, orientation=True, orientation_noise_std=1e-4, clock_offset=1.0, seed=2)
     m = tracker.measure(plant)

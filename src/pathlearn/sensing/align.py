@@ -205,8 +205,9 @@ def align(measurement, run, kinematics, *, offset=None, search=1.0, drift=None, 
     part of the offset.
 
     The coarse search ignores the drift (it smears the speed profiles by ``|drift|`` times the
-    run's duration); the fine fit starts from it and corrects the rest: checked on repeated moves
-    of 60-300 s at 200 ppm and 120 s at 500 ppm (60 ms over the run), clock within 6 us.
+    run's duration); the fine fit starts from it and corrects the rest: on repeated moves of 60-300
+    s at 200 ppm and 120 s at 500 ppm (60 ms gained over the run) the clock came within 6 us
+    (``tests/sensing/test_align.py::test_a_long_run_with_a_large_drift``: 120 s, 500 ppm).
     """
     from ..kinematics import Kinematics
 
