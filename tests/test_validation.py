@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from pathlearn._validation import as_count, as_positive, as_signal, as_vector, check_dt
+from pathlearn._validation import as_count, as_positive, as_real, as_signal, as_vector, check_dt
 from pathlearn.errors import NonFiniteError, ShapeError
 
 
@@ -35,3 +35,18 @@ def test_scalars():
         as_positive("noise", 0.0)
     with pytest.raises(ValueError, match="dt: expected a sample period of 0.008 s, got 0.016 s"):
         check_dt("dt", 0.016, expected=0.008)
+
+
+def test_as_real_takes_any_sign_and_names_the_unit():
+    assert as_real("offset", np.float32(-2.5), unit="(s)") == -2.5
+    assert as_real("offset", 7) == 7.0
+    with pytest.raises(ValueError, match=r"offset: expected a real number \(s\), got '1' \(str\)"):
+        as_real("offset", "1", unit="(s)")
+    with pytest.raises(ValueError, match=r"offset: expected a real number, got True \(bool\)"):
+        as_real("offset", True)
+    with pytest.raises(ValueError, match=r"offset: expected a finite number \(s\), got nan"):
+        as_real("offset", float("nan"), unit="(s)")
+    with pytest.raises(ValueError, match=r"offset: expected a finite number, got inf"):
+        as_real("offset", float("inf"))
+    with pytest.raises(ValueError, match=r"offset: expected a real number, got \[1.0\]"):
+        as_real("offset", [1.0])

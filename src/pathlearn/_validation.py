@@ -183,6 +183,21 @@ def as_positive(name: str, value, *, allow_zero: bool = False) -> float:
     return x
 
 
+def as_real(name: str, value, *, unit: str = "") -> float:
+    """Return ``value`` as a finite float of any sign; ``unit`` (e.g. ``"(s)"``) is quoted in the
+    error messages. Strings, bools and complex numbers are refused."""
+    what = f"a real number {unit}".rstrip()
+    if isinstance(value, (str, bytes, bool, np.bool_, complex, np.complexfloating)):
+        raise ValueError(f"{name}: expected {what}, got {value!r} ({type(value).__name__})")
+    try:
+        x = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected {what}, got {value!r}") from exc
+    if not np.isfinite(x):
+        raise ValueError(f"{name}: expected a finite number {unit}, got {value!r}".replace(" ,", ","))
+    return x
+
+
 def as_count(name: str, value, *, minimum: int = 0) -> int:
     """Return ``value`` as an int >= ``minimum``; bools and non-integral numbers are refused."""
     integral = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))

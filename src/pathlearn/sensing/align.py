@@ -41,7 +41,7 @@ from scipy.interpolate import BSpline, CubicSpline
 from scipy.signal import fftconvolve, savgol_filter
 from scipy.sparse.linalg import splu
 
-from .._validation import as_count, as_positive
+from .._validation import as_count, as_positive, as_real
 from ..errors import ShapeError
 from ..interfaces import Run, TcpMeasurement
 from ..interfaces.tcp import continuous_quaternions
@@ -224,8 +224,8 @@ def align(measurement, run, kinematics, *, offset=None, search=1.0, drift=None, 
     search = as_positive("search", search)
     knot_spacing = as_positive("knot_spacing", knot_spacing)
     window = run.dt if window is None else as_positive("window", window)
-    guess = None if offset is None else _finite("offset", offset, "(s)")
-    known_drift = None if drift is None else _finite("drift", drift, "(clock rate minus 1)")
+    guess = None if offset is None else as_real("offset", offset, unit="(s)")
+    known_drift = None if drift is None else as_real("drift", drift, unit="(clock rate minus 1)")
     if known_drift is not None and known_drift <= -1.0:
         raise ValueError(f"drift: expected a clock rate minus 1 greater than -1, got {drift!r}")
     if measurement.n_samples < MIN_FIT_SAMPLES:
@@ -306,18 +306,6 @@ def _fine_fit(tau, p, reference, acceleration, basis, end, alpha, known_drift):
         if moved < TIME_TOLERANCE:
             break
     return float(alpha), float(beta)
-
-
-def _finite(name: str, value, unit: str) -> float:
-    if isinstance(value, (str, bytes, bool, np.bool_, complex, np.complexfloating)):
-        raise ValueError(f"{name}: expected a real number {unit}, got {value!r} ({type(value).__name__})")
-    try:
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected a real number {unit}, got {value!r}") from exc
-    if not np.isfinite(x):
-        raise ValueError(f"{name}: expected a finite number {unit}, got {value!r}")
-    return x
 
 
 def _speed(position: np.ndarray, seen: np.ndarray, h: float) -> np.ndarray:

@@ -14,7 +14,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
-from .._validation import as_positive, as_seed, as_vector, check_samples, readonly
+from .._validation import as_positive, as_real, as_seed, as_vector, check_samples, readonly
 from ..errors import ShapeError
 from ..interfaces import Run, TcpMeasurement
 from ..interfaces.tcp import continuous_quaternions
@@ -122,8 +122,8 @@ class LaserTracker:
         self.latency = as_positive("latency", latency, allow_zero=True)
         self.noise_std = as_positive("noise_std", noise_std, allow_zero=True)
         self.seed = as_seed("seed", seed)
-        self.clock_offset = _finite("clock_offset", clock_offset, "(s)")
-        self.clock_drift = _finite("clock_drift", clock_drift, "(dimensionless, 200e-6 = 200 ppm)")
+        self.clock_offset = as_real("clock_offset", clock_offset, unit="(s)")
+        self.clock_drift = as_real("clock_drift", clock_drift, unit="(dimensionless, 200e-6 = 200 ppm)")
         if self.clock_drift <= -1.0:
             raise ValueError(f"clock_drift: expected a clock rate minus 1 greater than -1 (a clock that runs forwards), got {clock_drift!r}")
         self.noise_per_metre = as_positive("noise_per_metre", noise_per_metre, allow_zero=True)
@@ -212,18 +212,6 @@ class LaserTracker:
         if seen.sum() < 2:
             raise ValueError(f"dropout: {int(seen.sum())} of {n} samples left after the dropouts (dropout={self.dropout:g}), expected at least 2")
         return TcpMeasurement(time=tau[seen], position=position[seen], orientation=None if quaternion is None else quaternion[seen])
-
-
-def _finite(name: str, value, unit: str) -> float:
-    if isinstance(value, (str, bytes, bool, np.bool_, complex, np.complexfloating)):
-        raise ValueError(f"{name}: expected a real number {unit}, got {value!r} ({type(value).__name__})")
-    try:
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected a real number {unit}, got {value!r}") from exc
-    if not np.isfinite(x):
-        raise ValueError(f"{name}: expected a finite number {unit}, got {value!r}")
-    return x
 
 
 def dropouts(rng: np.random.Generator, n: int, fraction: float, burst: float) -> np.ndarray:
