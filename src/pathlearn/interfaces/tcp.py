@@ -69,6 +69,15 @@ class TcpMeasurement:
         return int(self.time.size)
 
 
+def continuous_quaternions(quaternion: np.ndarray) -> np.ndarray:
+    """Unit quaternions (n, 4) ``w, x, y, z`` with signs flipped so that neighbours agree
+    (``q`` and ``-q`` are the same rotation); the first keeps its sign. A fresh array."""
+    quaternion = np.asarray(quaternion, dtype=np.float64)
+    dots = np.einsum("ij,ij->i", quaternion[1:], quaternion[:-1])
+    sign = np.concatenate([[1.0], np.cumprod(np.where(dots < 0, -1.0, 1.0))])
+    return quaternion * sign[:, None]
+
+
 @runtime_checkable
 class TcpSensor(Protocol):
     """Anything that measures the TCP during a run: ``measure(run) -> TcpMeasurement``.
