@@ -261,7 +261,7 @@ def learn_path(
         sensed_joints = tuple(sorted({as_count("sensed_joints", j) for j in np.atleast_1d(sensed_joints).tolist()}))
         if not sensed_joints or sensed_joints[-1] >= n:
             raise ValueError(f"sensed_joints: expected joints among 0..{n - 1}, got {sensed_joints}")
-    if sensor_bandwidth is not None:
+    if sensor is not None and sensor_bandwidth is not None:
         sensor_bandwidth = as_positive("sensor_bandwidth", sensor_bandwidth)
         if sensor_bandwidth >= 0.5 / robot.dt:
             raise ValueError(f"sensor_bandwidth: expected a frequency below the Nyquist frequency {0.5 / robot.dt:g} Hz, got {sensor_bandwidth} Hz")
