@@ -157,3 +157,39 @@ def test_what_the_learner_did_is_printed_with_joints_from_1(cli, model_file, rob
     code, out, err = cli("learn", path, "--robot", robot_file, "--model", model_file, "-o", tmp_path / "l.npz", "--iterations", "2", "--no-progress")
     assert code == 0, err
     assert "           learning: joint 3 stalled at 0.2 mrad rms, 12x its noise level: model refined from runs 0-1\n" in out
+
+
+def test_learning_from_a_trackers_logs_one_per_run(cli, refused, model_file, robot_file, tmp_path, monkeypatch):
+    """The tracker's software writes each run's log (mm, its own clock) as the robot finishes it;
+    ``learn --sensor-log`` waits for each and learns the error the tracker saw."""
+    folder = tmp_path / "tracker"
+    folder.mkdir()
+    tracker = pl.sim.LaserTracker(pl.sim.ManutecR3().kinematics, seed=3, clock_offset=12.5)
+    executed = pl.sim.ManutecR3.execute
+    runs: list = []
+
+    def execute(self, commands):
+        run = executed(self, commands)
+        pl.io.write_tcp_log(folder / f"run{len(runs)}.csv", tracker.measure(run), unit="mm")
+        runs.append(run)
+        return run
+
+    monkeypatch.setattr(pl.sim.ManutecR3, "execute", execute)
+    path, q = write_path(tmp_path / "path.csv", DT)
+    out = tmp_path / "learned.npz"
+    argv = ("learn", path, "--robot", robot_file, "--model", model_file, "-o", out, "--iterations", "4", "--no-progress")
+    code, stdout, err = cli(*argv, "--sensor-log", folder / "run{run}.csv", "--sensor-unit", "mm")
+    assert code == 0, err
+    assert "sensed pose error" in stdout and "(encoders" in stdout
+    learned = pl.LearnResult.load(out)
+    assert learned.sensed and len(learned.measurements) == len(learned.runs) == len(runs)
+    kin = pl.sim.ManutecR3().kinematics
+    true = [pl.metrics.path_errors(kin, q, run.true).pose_mean for run in learned.runs]
+    assert true[learned.best_iteration] < 0.1 * true[0]
+    # the log of the next run never comes: the runs so far are kept beside -o
+    monkeypatch.setattr(pl.sim.ManutecR3, "execute", executed)
+    common = ("learn", path, "--robot", robot_file, "--model", model_file, "--no-progress")
+    err = refused(*common, "-o", tmp_path / "again.npz", "--iterations", "2", "--sensor-log", tmp_path / "none{run}.csv", "--sensor-wait", "0")
+    assert "sensor log: no file" in err and "none0.csv" in err
+    assert not (tmp_path / "again.npz").exists()
+    assert refused(*common, "-o", tmp_path / "third.npz", "--sensor-log", folder / "run.csv").startswith("pathlearn: error: --sensor-log: expected a file name with {run}")

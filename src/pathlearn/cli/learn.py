@@ -29,7 +29,6 @@ learned.partial.npz, or learned.partial-2.npz, ... if that exists: never replace
 
 example:
   pathlearn learn path.csv --robot robot.toml --model model.npz -o learned.npz --iterations 10
-  pathlearn learn path.csv --robot robot.toml --model model.npz -o learned.npz --sensor-log 'tracker/run{run}.csv' --sensor-unit mm
 """
 
 #: pl.learn_path's arguments as the command line calls them.
@@ -60,7 +59,12 @@ def run(args) -> int:
         if getattr(bot, "kinematics", None) is None:
             raise ValueError(f"--sensor-log: learning from a sensor needs the robot's kinematics: {args.robot} has no [kinematics]")
         try:
-            sensor = pl.io.TcpLog(args.sensor_log, unit=args.sensor_unit, wait=args.sensor_wait, on_wait=lambda text: print(text, file=sys.stderr, flush=True))
+            sensor = pl.io.TcpLog(
+                args.sensor_log,
+                unit=args.sensor_unit,
+                wait=args.sensor_wait,
+                on_wait=None if args.no_progress else lambda text: print(text, file=sys.stderr, flush=True),
+            )
         except ValueError as exc:
             raise as_flags(exc, FLAGS) from None
     adapter = isinstance(bot, ControllerAdapter)
@@ -125,6 +129,8 @@ def add(sub, formatter) -> None:
     )
     p.add_argument("--sensor-unit", choices=("m", "mm"), default="m", help="the unit of the sensor logs' x, y, z (default m)")
     p.add_argument("--sensor-wait", type=float, default=600.0, help="seconds to wait for each run's sensor log to appear (default 600)")
-    p.add_argument("--no-progress", action="store_true", help="do not show the progress bar (nor the wait for a controller's first packet)")
+    p.add_argument(
+        "--no-progress", action="store_true", help="do not show the progress bar (nor the waits for a controller's first packet and for sensor logs)"
+    )
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.set_defaults(run=run)
