@@ -227,7 +227,7 @@ def test_save_load_keeps_the_prior_and_the_reversal_taps(tmp_path, fitted_r):
     np.testing.assert_array_equal(loaded.apply(w), fitted_r.apply(w))
     with np.load(tmp_path / "ff.npz", allow_pickle=False) as data:
         meta = json.loads(str(data["metadata"]))
-    assert meta["format_version"] == 3 and meta["units"]["r_r"] == "rad" and meta["units"]["reversal_speed"] == "rad/s"
+    assert meta["format_version"] == 4 and meta["units"]["r_r"] == "rad" and meta["units"]["reversal_speed"] == "rad/s"
 
 
 def test_round_1_version_3_files_load_as_level_taps(tmp_path, fitted_r):

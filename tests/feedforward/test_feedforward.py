@@ -158,6 +158,8 @@ def test_estimator_contract():
         "reversal_speed": 0.002,
         "reversal_prior_std": 1e-3,
         "reversal": "transient",
+        "static": None,
+        "static_prior_std": 2e-4,
     }  # __init__ stores hyper-parameters only
     for call in (lambda: ff.apply(np.zeros((5, 1))), ff.stream, lambda: ff.save("x")):
         with pytest.raises(pl.NotFittedError, match="not fitted yet"):
@@ -417,7 +419,7 @@ def test_save_load_keeps_the_force_taps(tmp_path, fitted5, rng):
     np.testing.assert_array_equal(loaded.apply(w, f), fitted5.apply(w, f))
     with np.load(path, allow_pickle=False) as data:
         meta = json.loads(str(data["metadata"]))
-    assert meta["format_version"] == 3 and meta["n_f"] == 3 and meta["units"]["r_f"] == "rad/(N m)"
+    assert meta["format_version"] == 4 and meta["n_f"] == 3 and meta["units"]["r_f"] == "rad/(N m)"
 
 
 def test_loads_format_version_1_as_eq4(tmp_path, fitted):

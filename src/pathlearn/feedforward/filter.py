@@ -29,6 +29,21 @@ when a joint reverses, the residual eq. (4) leaves on the simulated r3 (see
 sum to zero: while a joint keeps its direction every tap sees the same sign and they add nothing,
 and a reversal's correction ends once the reversal is older than the oldest tap. They are stored
 and run as taps on every command sample, ``r_r_`` at ``reversal_offsets_``.
+
+``static="gravity"`` adds per joint a *static term*, a function of the planned pose alone,
+
+.. math:: Y_j(w(k))\\,\\theta_j + b_j
+
+with ``Y_j`` row ``j`` of the gravity regressor (:func:`pathlearn.kinematics.gravity_regressor`)
+at the planned position ``w(k)``. It is there for gears that bend under gravity: a joint whose
+gear has stiffness ``k_j`` deflects by its gravity torque over ``k_j``, which is linear in the
+links' masses and first moments ``pi`` (``theta_j = -pi / k_j``), and a robot that
+follows the path exactly, as an external sensor sees it, needs commands that much ahead of the
+path. The differences of eq. (4) cannot carry such a pose-dependent offset; ``theta_j`` and the
+constant ``b_j`` are estimated with the other coefficients, and the term then corrects paths
+the filter was never trained on, at poses where gravity loads the gears differently. Learned
+from encoder errors alone (the paper's setting) there is nothing static to learn: the encoders
+read the motors, which do not see the deflection.
 """
 
 from __future__ import annotations
@@ -45,12 +60,16 @@ from ..errors import NotFittedError, PeriodError, ShapeError
 from ..estimation import estimate
 from ..identification import JointModels
 from ..interfaces import TimeSeries
+from ..kinematics import GRAVITY, Kinematics
+from ..kinematics.gravity import N_LINKS, gravity_regressor, lever_bound, static_term
 
-__all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION", "PRIORS", "REVERSALS", "preview_inverse"]
+__all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION", "PRIORS", "REVERSALS", "STATICS", "preview_inverse"]
 
-#: Version of the saved layout; :meth:`Feedforward.load` reads this one, version 2 (no reversal
-#: taps) and version 1 (eq. 4 only).
-FORMAT_VERSION = 3
+#: Version of the saved layout; :meth:`Feedforward.load` reads this one, version 3 (no static
+#: term), version 2 (no reversal taps either) and version 1 (eq. 4 only).
+FORMAT_VERSION = 4
+#: The static terms: none (the paper) or gravity through elastic gears (``None`` is ``"none"``).
+STATICS = ("none", "gravity")
 #: What the prior of the position coefficients is centred on: zero (the paper) or the model's preview inverse.
 PRIORS = ("zero", "model")
 #: How the reversal taps are fitted: their coefficients summing to zero (a correction that dies out
@@ -68,6 +87,12 @@ _N_FREQ = 2048
 _MEMORY = 100.0
 #: rad, a joint whose position range on every path is below this is "at rest" (see fit's prior_runs).
 _AT_REST = 1e-3
+#: Static regressors (scaled to at most 1, see Feedforward) whose largest magnitude on the paths is
+#: below this are zero to rounding (e.g. every column of a joint about the vertical): left at 0.
+_NEGLIGIBLE_STATIC = 1e-12
+#: The static prior takes centres of mass this share of the arm's reach L off their frames' origins
+#: (1/6: the mean DH link length of a six-axis arm; chosen on the suite's validation paths).
+_COM_OFFSET = 1.0 / N_LINKS
 #: Force regressors whose largest magnitude is below this fraction of the largest force are zero
 #: to rounding (e.g. the contact torque on an axis through the contact point): their taps stay 0.
 _NEGLIGIBLE_FORCE = 1e-12
@@ -84,15 +109,16 @@ def _held(w, t, newest, j):
 
 
 @njit(cache=True)
-def _emit(w, f, k, newest, r, rf, offsets, current, rr, roffsets, rscale, out):
-    """Command row ``k`` from buffers ``w`` (positions) and ``f`` (predicted forces) holding
-    sample ``t`` at row ``t % len(buffer)``, samples after ``newest`` replaced by ``newest`` (held),
-    and the current force row ``current`` (n_joints,). The one formula both the offline and the
-    streaming filters use, so they agree exactly. Without force taps (``rf`` has no columns) it
-    is eq. (4), and zero forces add exact zeros; without reversal taps (``rr`` has no columns)
-    nothing else is added. A reversal tap at offset ``o`` adds ``rr * tanh(rscale (w(t + 1) -
-    w(t - 1)))`` at ``t = k + o``, the path held at both ends."""
-    size, fsize = w.shape[0], f.shape[0]
+def _emit(w, f, k, newest, r, rf, offsets, current, rr, roffsets, rscale, s, out):
+    """Command row ``k`` from buffers ``w`` (positions), ``f`` (predicted forces) and ``s`` (the
+    static term) holding sample ``t`` at row ``t % len(buffer)``, samples after ``newest``
+    replaced by ``newest`` (held), and the current force row ``current`` (n_joints,). The one
+    formula both the offline and the streaming filters use, so they agree exactly. Without force
+    taps (``rf`` has no columns) it is eq. (4), and zero forces add exact zeros; without reversal
+    taps (``rr`` has no columns) and without a static term (``s`` has no columns) nothing else is
+    added. A reversal tap at offset ``o`` adds ``rr * tanh(rscale (w(t + 1) - w(t - 1)))`` at
+    ``t = k + o``, the path held at both ends; the static term ``s(k)`` is added last."""
+    size, fsize, ssize = w.shape[0], f.shape[0], s.shape[0]
     for j in range(r.shape[0]):
         wk = w[k % size, j]
         acc = wk
@@ -109,24 +135,26 @@ def _emit(w, f, k, newest, r, rf, offsets, current, rr, roffsets, rscale, out):
             if t > newest:
                 t = newest
             acc += rf[j, i] * (f[t % fsize, j] - current[j])
+        if s.shape[1] > 0:
+            acc += s[k % ssize, j]
         out[j] = acc
 
 
 @njit(cache=True)
-def _apply(w, f, current, r, rf, offsets, rr, roffsets, rscale):
+def _apply(w, f, current, r, rf, offsets, rr, roffsets, rscale, s):
     out = np.empty_like(w)
     for k in range(w.shape[0]):
-        _emit(w, f, k, w.shape[0] - 1, r, rf, offsets, current[k], rr, roffsets, rscale, out[k])
+        _emit(w, f, k, w.shape[0] - 1, r, rf, offsets, current[k], rr, roffsets, rscale, s, out[k])
     return out
 
 
 @njit(cache=True)
-def _push(ring, fring, count, chunk, fchunk, current, use_current, r, rf, offsets, rr, roffsets, rscale, lookahead, out):
-    """Append ``chunk`` rows (and ``fchunk`` forces when there are force taps) to the ring buffers
-    (``count`` samples so far); write every command whose lookahead has arrived to ``out``, its
-    current force from ``current`` (one row per command) if ``use_current`` else the predicted
-    force of its own sample; return how many."""
-    size, fsize = ring.shape[0], fring.shape[0]
+def _push(ring, fring, sring, count, chunk, fchunk, schunk, current, use_current, r, rf, offsets, rr, roffsets, rscale, lookahead, out):
+    """Append ``chunk`` rows (and ``fchunk`` forces when there are force taps, ``schunk`` static
+    terms when there is one) to the ring buffers (``count`` samples so far); write every command
+    whose lookahead has arrived to ``out``, its current force from ``current`` (one row per
+    command) if ``use_current`` else the predicted force of its own sample; return how many."""
+    size, fsize, ssize = ring.shape[0], fring.shape[0], sring.shape[0]
     n_out = 0
     for t in range(chunk.shape[0]):
         newest = count + t
@@ -135,10 +163,13 @@ def _push(ring, fring, count, chunk, fchunk, current, use_current, r, rf, offset
         if rf.shape[1] > 0:
             for j in range(ring.shape[1]):
                 fring[newest % fsize, j] = fchunk[t, j]
+        if sring.shape[1] > 0:
+            for j in range(ring.shape[1]):
+                sring[newest % ssize, j] = schunk[t, j]
         k = newest - lookahead
         if k >= 0:
             cur = current[n_out] if use_current else fring[k % fsize]
-            _emit(ring, fring, k, newest, r, rf, offsets, cur, rr, roffsets, rscale, out[n_out])
+            _emit(ring, fring, k, newest, r, rf, offsets, cur, rr, roffsets, rscale, sring, out[n_out])
             n_out += 1
     return n_out
 
@@ -156,17 +187,21 @@ class StreamState:
         (None without force taps)
     lookahead : int or None, samples between a command and the newest sample it needs
         (None: ``len(buffer) - 1``, a filter without past taps)
+    static : (lookahead + 1, n_joints) rad or None, read-only, the static term of the recent
+        samples alike (None without a static term)
     """
 
     buffer: np.ndarray
     count: int
     forces: np.ndarray | None = None
     lookahead: int | None = None
+    static: np.ndarray | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "buffer", readonly(self.buffer))
-        if self.forces is not None:
-            object.__setattr__(self, "forces", readonly(self.forces))
+        for name in ("forces", "static"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, readonly(getattr(self, name)))
 
     @property
     def emitted(self) -> int:
@@ -185,10 +220,11 @@ class FeedforwardStream:
     force ``f(k)`` of eq. (5) (e.g. the sensed one) through ``current``, one row per returned
     command; without it the predicted force of sample ``k`` is used. Any split of a path into
     :meth:`step` and :meth:`process` calls gives exactly :meth:`Feedforward.apply`. Made by
-    :meth:`Feedforward.stream`.
+    :meth:`Feedforward.stream`. With a static term (``Feedforward(static="gravity")``) each
+    sample's term is computed from its own position when it arrives.
     """
 
-    def __init__(self, r: np.ndarray, r_f: np.ndarray, offsets: np.ndarray, command_dt: float, reversal=None):
+    def __init__(self, r: np.ndarray, r_f: np.ndarray, offsets: np.ndarray, command_dt: float, reversal=None, static=None):
         self._r, self._rf, self._offsets = r, r_f, offsets
         n = r.shape[0]
         # reversal taps: (coefficients, offsets, 1 / (2 dt v_r)); none: empty arrays
@@ -202,6 +238,9 @@ class FeedforwardStream:
         past = max(0, 1 - int(self._roffsets.min())) if self._roffsets.size else 0
         self._ring = np.zeros((self.lookahead + 1 + past, n))
         self._fring = np.zeros((self.lookahead + 1, n) if self.n_f else (1, n))
+        # static term: (kinematics, r_g, r_0, gravity) of static_term, or None
+        self._static = static
+        self._sring = np.zeros((self.lookahead + 1, n) if static is not None else (1, 0))
         self._count = 0
         self._row = np.empty((1, n))
 
@@ -216,7 +255,7 @@ class FeedforwardStream:
 
     @property
     def state(self) -> StreamState:
-        return StreamState(self._ring, self._count, self._fring if self.n_f else None, self.lookahead)
+        return StreamState(self._ring, self._count, self._fring if self.n_f else None, self.lookahead, self._sring if self._static is not None else None)
 
     def completes(self, n_samples: int) -> int:
         """How many commands the next ``n_samples`` samples complete (rows ``current`` must have)."""
@@ -227,6 +266,7 @@ class FeedforwardStream:
         """Forget the path so far (start a new one)."""
         self._ring[:] = 0.0
         self._fring[:] = 0.0
+        self._sring[:] = 0.0
         self._count = 0
 
     def _forces(self, name, value, rows):
@@ -269,14 +309,22 @@ class FeedforwardStream:
         self._count += 1
         return self._row[0].copy() if n_out else None
 
+    def _static_rows(self, chunk: np.ndarray) -> np.ndarray:
+        """The static term (m, n_joints) rad of the validated positions ``chunk`` (no columns without one)."""
+        if self._static is None:
+            return np.zeros((chunk.shape[0], 0))
+        return static_term(self._static[0], chunk, *self._static[1:])
+
     def _push(self, chunk, force, current, use_current, out) -> int:
         """The compiled :func:`_push` on this stream's buffers and coefficients; returns the commands written to ``out``."""
         return _push(
             self._ring,
             self._fring,
+            self._sring,
             self._count,
             chunk,
             force,
+            self._static_rows(chunk),
             current,
             use_current,
             self._r,
@@ -319,9 +367,40 @@ class FeedforwardStream:
         out = np.empty((n_out, self.n_joints))
         for row, k in enumerate(range(first, self._count)):
             c = cur[row] if use else self._fring[k % self._fring.shape[0]]
-            _emit(self._ring, self._fring, k, self._count - 1, self._r, self._rf, self._offsets, c, self._rr, self._roffsets, self._rscale, out[row])
+            _emit(
+                self._ring, self._fring, k, self._count - 1, self._r, self._rf, self._offsets, c, self._rr, self._roffsets, self._rscale, self._sring, out[row]
+            )
         self.reset()
         return out
+
+
+def _static_kind(value) -> str:
+    """``static`` as one of :data:`STATICS` (None is ``"none"``); a clear error otherwise."""
+    if value is None or (isinstance(value, str) and value in STATICS):
+        return "none" if value is None else value
+    raise ValueError(f"static: expected None or one of {STATICS}, got {value!r}")
+
+
+def _static_kinematics(kinematics, n_joints: int) -> Kinematics:
+    """``kinematics`` if it is a :class:`~pathlearn.kinematics.Kinematics` of ``n_joints`` (6) joints."""
+    if not isinstance(kinematics, Kinematics):
+        raise TypeError(f"kinematics: expected a pathlearn.kinematics.Kinematics (e.g. robot.kinematics), got {type(kinematics).__name__}")
+    if n_joints != 6:
+        raise ShapeError(f"kinematics: the static term is for six-joint arms (its gravity regressor), but the filter has {n_joints} joints")
+    return kinematics
+
+
+def _static_scale(kinematics: Kinematics, gravity: np.ndarray) -> np.ndarray:
+    """(24,): what the gravity regressor's columns are divided by for the static prior: ``|g| L``
+    for the mass columns, their largest magnitude (``L`` bounds every lever,
+    :func:`~pathlearn.kinematics.gravity.lever_bound`), and ``|g| L / l`` for the first moments
+    (``|g|`` is their largest magnitude, ``l = L / 6``): the prior on a first moment is then
+    that on a mass times ``l``, as if centres of mass sat about a mean link length off their
+    frames' origins."""
+    g = float(np.linalg.norm(gravity))
+    reach = max(lever_bound(kinematics), 1e-3)
+    per_link = np.array([g * reach, g / _COM_OFFSET, g / _COM_OFFSET, g / _COM_OFFSET])
+    return np.tile(per_link, N_LINKS)
 
 
 def _lookahead(offsets: np.ndarray, roffsets: np.ndarray) -> int:
@@ -463,6 +542,23 @@ class Feedforward:
         steady friction away). ``"level"`` (round 1): free coefficients, whose sum stays as an
         offset ``sum(r_r) sign(v)`` at every speed; on paths slower than the training path that
         offset made ours worse than eq. (4) (``benchmarks/bench_generalization.py``).
+    static : None or ``"none"`` (default, the paper), or ``"gravity"``
+        ``"gravity"`` adds the static term ``Y_j(w(k)) theta_j + b_j`` (module docstring): the
+        deflection of elastic gears under gravity, which commands learned from an external
+        sensor (a laser tracker, the true link positions) carry and encoder-learned ones do not.
+        :meth:`fit` then needs the arm's ``kinematics``. Six-joint arms only.
+    static_prior_std : float rad
+        Prior standard deviation (around zero) of each static coefficient on a common scale: a
+        mass column is divided by its largest possible magnitude ``|g| L`` (``L`` the sum of the
+        arm's DH link lengths ``sqrt(a² + d²)``), a first moment's by ``|g| L / l`` with
+        ``l = L / 6`` (centres of mass taken about a mean link length off their frames'
+        origins), and each scaled coefficient, in radians, has this standard deviation; so does
+        the offset ``b_j``. One path determines only some combinations of the 24 link
+        parameters, and only as well as the learned commands are free of what eq. (4) does not
+        model: the prior keeps the rest near zero. The default 2e-4 rad was chosen (with ``l``)
+        on the validation paths of :mod:`pathlearn.reports.generalization`, by
+        ``benchmarks/bench_static.py``; it is not weak (the simulated r3's coefficients are of
+        order 1e-3 on this scale), but many combinations share the deflection between them.
 
     Attributes (after :meth:`fit`)
     ------------------------------
@@ -475,6 +571,12 @@ class Feedforward:
     r_prior_ : (n_joints, n_w) rad/rad, read-only, the prior mean of ``r_w`` (zeros or the preview inverse)
     r_r_ : (n_joints, n_dense) rad, read-only, the reversal taps on every command sample
         (no columns without reversal taps), at ``reversal_offsets_``
+    r_g_ : (n_joints, 24), read-only, the static coefficients ``theta_j`` on the gravity
+        regressor's columns (rad kg/(N m) on a mass column, rad kg m/(N m) on a first moment;
+        no columns without a static term)
+    r_0_ : (n_joints,) rad, read-only, the constant offsets ``b_j`` (zeros without a static term)
+    kinematics_ : Kinematics or None, the arm the static term's regressor is computed for
+    gravity_ : (3,) m/s², read-only, the gravity of the static term's regressor (world frame)
     """
 
     def __init__(
@@ -489,6 +591,8 @@ class Feedforward:
         reversal_speed: float = 0.002,
         reversal_prior_std: float = 1e-3,
         reversal: str = "transient",
+        static: str | None = None,
+        static_prior_std: float = 2e-4,
     ):
         self.n_w = n_w
         self.n_f = n_f
@@ -499,6 +603,8 @@ class Feedforward:
         self.reversal_speed = reversal_speed
         self.reversal_prior_std = reversal_prior_std
         self.reversal = reversal
+        self.static = static
+        self.static_prior_std = static_prior_std
 
     @classmethod
     def from_coefficients(
@@ -518,6 +624,11 @@ class Feedforward:
         prior: str = "zero",
         reversal_prior_std: float = 1e-3,
         reversal: str = "transient",
+        r_g=None,
+        r_0=None,
+        kinematics: Kinematics | None = None,
+        gravity=GRAVITY,
+        static_prior_std: float = 2e-4,
     ) -> Feedforward:
         """A fitted filter from known coefficients (e.g. ported from elsewhere or written by hand).
 
@@ -534,8 +645,15 @@ class Feedforward:
         reversal_speed : float rad/s, ``v_r`` of the reversal taps
         r_prior : (n_joints, n_w) rad/rad, optional, the prior mean the coefficients were fitted
             around (default zeros)
-        prior, reversal_prior_std, reversal : the hyper-parameters the coefficients were fitted
-            with (recorded, not used: the commands depend only on the coefficients)
+        r_g : (6, 24), optional, static coefficients on the gravity regressor's columns (default
+            zeros with ``kinematics``); ``r_0`` : (6,) rad, optional, constant offsets (default zeros)
+        kinematics : Kinematics, optional
+            Gives the filter the static term ``Y_j(w) r_g_j + r_0_j`` (``static="gravity"``);
+            required with ``r_g`` or ``r_0``.
+        gravity : (3,) m/s², the static term's gravity (world frame; default (0, 0, -9.81))
+        prior, reversal_prior_std, reversal, static_prior_std : the hyper-parameters the
+            coefficients were fitted with (recorded, not used: the commands depend only on the
+            coefficients)
         """
         r = as_table("r", r, rows="joint", columns="tap", n_columns="n_w")
         if r.shape[1] == 0:
@@ -555,6 +673,19 @@ class Feedforward:
                     f"r_r: expected stride (n_r + 1) + 1 columns with n_r >= 1 (stride {stride}: {2 * stride + 1}, {3 * stride + 1}, ...), got {r_r.shape[1]}"
                 )
         r_prior = np.zeros_like(r) if r_prior is None else as_table("r_prior", r_prior, rows="joint", columns="tap", n_rows=n, n_columns=r.shape[1])
+        if kinematics is None:
+            for name, value in (("r_g", r_g), ("r_0", r_0)):
+                if value is not None:
+                    raise ValueError(
+                        f"{name}: a static term needs the kinematics its gravity regressor is computed for: from_coefficients(..., kinematics=...)"
+                    )
+        else:
+            _static_kinematics(kinematics, n)
+            n_g = 4 * N_LINKS
+            r_g = np.zeros((n, n_g)) if r_g is None else as_table("r_g", r_g, rows="joint", columns="column", n_rows=n, n_columns=str(n_g))
+            if r_g.shape[1] != n_g:
+                raise ShapeError(f"r_g: expected shape ({n}, {n_g}), one coefficient per column of the gravity regressor, got {r_g.shape}")
+            r_0 = np.zeros(n) if r_0 is None else as_vector("r_0", r_0, size=n, item="joint")
         ff = cls(
             n_w=r.shape[1],
             n_f=r_f.shape[1],
@@ -565,11 +696,15 @@ class Feedforward:
             reversal_speed=reversal_speed,
             reversal_prior_std=reversal_prior_std,
             reversal=reversal,
+            static=None if kinematics is None else "gravity",
+            static_prior_std=static_prior_std,
         )
-        ff._set_learned(r, r_f, n_t, stride, command_dt, np.zeros(n) if noise_std is None else noise_std, r_r=r_r, r_prior=r_prior)
+        static = None if kinematics is None else (r_g, r_0, kinematics, gravity)
+        ff._set_learned(r, r_f, n_t, stride, command_dt, np.zeros(n) if noise_std is None else noise_std, r_r=r_r, r_prior=r_prior, static=static)
         return ff
 
-    def _set_learned(self, r, r_f, n_t, stride, command_dt, noise_std, *, r_r=None, r_prior=None):
+    def _set_learned(self, r, r_f, n_t, stride, command_dt, noise_std, *, r_r=None, r_prior=None, static=None):
+        """Store the learned attributes; ``static`` is (r_g, r_0, kinematics, gravity) or None."""
         n = r.shape[0]
         n_t = tuple(as_count(f"n_t[{j}]", v) for j, v in enumerate(n_t))
         if len(n_t) != n:
@@ -588,6 +723,21 @@ class Feedforward:
         self.noise_std_ = readonly(as_vector("noise_std", noise_std, size=n, item="joint"))
         if self.r_r_.shape[1]:
             as_positive("reversal_speed", self.reversal_speed)
+        if static is None:
+            self.r_g_, self.r_0_, self.kinematics_ = readonly(np.zeros((n, 0))), readonly(np.zeros(n)), None
+            self.gravity_ = readonly(np.array(GRAVITY))
+        else:
+            r_g, r_0, kinematics, gravity = static
+            self.r_g_ = readonly(as_table("r_g", r_g, rows="joint", columns="column"))
+            self.r_0_ = readonly(as_vector("r_0", r_0, size=n, item="joint"))
+            self.kinematics_ = _static_kinematics(kinematics, n)
+            self.gravity_ = readonly(as_vector("gravity", gravity, size=3))
+
+    def _static(self):
+        """(kinematics, r_g, r_0, gravity) of :func:`~pathlearn.kinematics.gravity.static_term`, or None."""
+        if self.kinematics_ is None:
+            return None
+        return self.kinematics_, self.r_g_, self.r_0_, self.gravity_
 
     def _check_fitted(self):
         if not hasattr(self, "r_"):
@@ -625,7 +775,7 @@ class Feedforward:
         scale = 1.0 / (2.0 * self.command_dt_ * float(self.reversal_speed)) if self.r_r_.shape[1] else 0.0
         return self.r_r_, self.reversal_offsets_, scale
 
-    def fit(self, w, u_new, *, model: JointModels, forces=None, current=None, prior_runs=None) -> Feedforward:
+    def fit(self, w, u_new, *, model: JointModels, forces=None, current=None, prior_runs=None, kinematics=None) -> Feedforward:
         """Estimate ``r_w`` (and ``r_f``) per joint from desired paths and the commands learned for them.
 
         Parameters
@@ -649,6 +799,11 @@ class Feedforward:
             measured, around the prior, instead of being the prior alone. Joints the paths move
             are fitted as without. At ``model.command_dt``; not with force taps (the runs carry
             no forces).
+        kinematics : Kinematics; required with ``static="gravity"``, refused without
+            The arm whose gravity regressor the static term uses (e.g. ``robot.kinematics``),
+            evaluated at the planned positions ``w`` (and at the runs' measured positions for
+            ``prior_runs``). The fitted filter keeps it: :meth:`apply`, :meth:`stream` and
+            :meth:`save` need nothing more.
 
         Returns
         -------
@@ -657,7 +812,10 @@ class Feedforward:
         Joints that do not move in any path (and, with ``prior_runs``, in any run) get the prior
         mean: ``r_w = 0`` with ``prior="zero"`` (commands equal to the path); force
         regressors that vanish (to rounding) on a joint leave its ``r_f`` at 0, so zero forces
-        give exactly the coefficients of eq. (4).
+        give exactly the coefficients of eq. (4). Static regressor columns that vanish on a
+        joint (those of the links before it; every one of a joint turning about the vertical)
+        leave their coefficients at 0. With ``static=None`` the coefficients are those of a
+        filter without the option, to the bit.
         """
         n_w = as_count("n_w", self.n_w, minimum=1)
         n_f = as_count("n_f", self.n_f)
@@ -674,8 +832,17 @@ class Feedforward:
         if transient and n_r == 1:
             raise ValueError("n_r: the transient reversal taps need n_r >= 2 (their coefficients sum to zero), got 1")
         n_rev = n_r - 1 if transient and n_r else n_r  # free reversal coefficients
+        static = _static_kind(self.static) == "gravity"
+        static_prior_std = as_positive("static_prior_std", self.static_prior_std)
         if not isinstance(model, JointModels):
             raise TypeError(f"model: expected JointModels, got {type(model).__name__}")
+        if static and kinematics is None:
+            raise ValueError("kinematics: static='gravity' needs the arm's kinematics for its gravity regressor: fit(..., kinematics=robot.kinematics)")
+        if not static and kinematics is not None:
+            raise ValueError(f"kinematics: this Feedforward has no static term (static={self.static!r}), so it takes no kinematics; set static='gravity'")
+        if static:
+            kinematics = _static_kinematics(kinematics, model.n_joints)
+            column_scale = _static_scale(kinematics, np.asarray(GRAVITY))
         ws, us = _as_paths(w), _as_paths(u_new)
         if len(ws) != len(us) or not ws:
             raise ShapeError(f"u_new: expected {len(ws)} paths like w, got {len(us)}")
@@ -695,10 +862,17 @@ class Feedforward:
         taps = _reversal_offsets(model.n_t, model.stride, n_r)[0]
         rscale = 1.0 / (2.0 * model.command_dt * reversal_speed)
 
-        def solve(ws, us, fs, cs, r0, c0):
-            """Per joint, ``r_w`` around ``r0``, ``r_f`` around 0 and the reversal taps ``c``
-            (n_joints, n_r) around ``c0`` fitted to the pairs ``(ws, us)``; and the noise."""
+        def static_regressors(ws):
+            """Per path the gravity regressor (N, n_joints, 24) of its positions, each column
+            divided by its largest possible magnitude; none without a static term."""
+            return [gravity_regressor(kinematics, x) / column_scale for x in ws] if static else []
+
+        def solve(ws, us, fs, cs, r0, c0, ys):
+            """Per joint, ``r_w`` around ``r0``, ``r_f`` around 0, the reversal taps ``c``
+            (n_joints, n_r) around ``c0`` and the static coefficients (on the scaled regressors
+            ``ys``, and the offset) around 0 fitted to the pairs ``(ws, us)``; and the noise."""
             r, r_f, c, noise = np.empty((n, n_w)), np.zeros((n, n_f)), np.zeros((n, n_r)), np.empty(n)
+            r_g, r_0 = np.zeros((n, 4 * N_LINKS)), np.zeros(n)
             for j in range(n):
                 phi = np.concatenate([_regressors(x[:, j], x[:, j], offsets[j, :n_w]) for x in ws])
                 if n_f:
@@ -716,28 +890,41 @@ class Feedforward:
                         rev = rev[:, :-1] - rev[:, -1:]
                     phi = np.hstack([phi, rev])
                     variances = np.concatenate([variances, np.full(n_rev, reversal_prior_std**2)])
+                n_s = 0  # static columns kept, and the offset
+                if static:
+                    y_j = np.concatenate([y[:, j, :] for y in ys])
+                    kept = np.abs(y_j).max(axis=0, initial=0.0) > _NEGLIGIBLE_STATIC
+                    phi = np.hstack([phi, y_j[:, kept], np.ones((y_j.shape[0], 1))])
+                    n_s = int(kept.sum()) + 1
+                    variances = np.concatenate([variances, np.full(n_s, static_prior_std**2)])
                 # the prior is centred on (r0, c0): estimate the difference from it
                 target = np.concatenate([y[:, j] - x[:, j] for x, y in zip(ws, us)]) - phi[:, :n_w] @ centre
                 if n_r:
                     target -= rev @ c0[j, :n_rev]
                 theta, noise[j] = estimate(phi, target, prior_var=variances, memory=np.full(phi.shape[1], _MEMORY * target.size))
                 r[j] = centre + theta[:n_w]
-                r_f[j, keep[n_w:]] = theta[n_w : phi.shape[1] - n_rev]
+                n_fk = int(keep[n_w:].sum())
+                r_f[j, keep[n_w:]] = theta[n_w : n_w + n_fk]
                 if n_r:
-                    free = c0[j, :n_rev] + theta[phi.shape[1] - n_rev :]
+                    free = c0[j, :n_rev] + theta[n_w + n_fk : n_w + n_fk + n_rev]
                     c[j] = np.append(free, -free.sum()) if transient else free
-            return r, r_f, c, noise
+                if static:
+                    coef = theta[phi.shape[1] - n_s :]
+                    r_g[j, kept] = coef[:-1] / column_scale[kept]
+                    r_0[j] = coef[-1]
+            return r, r_f, c, noise, r_g, r_0
 
         r0 = preview_inverse(model, n_w) if self.prior == "model" else np.zeros((n, n_w))
         c0 = np.zeros((n, n_r))
         if prior_runs is not None:  # the runs' fit is the prior of the joints the paths leave at rest
             pw, pu = self._prior_pairs(prior_runs, model)
             rest = np.all([np.ptp(x, axis=0) < _AT_REST for x in ws], axis=0)
-            r_runs, _, c_runs, _ = solve(pw, pu, [], [], r0, c0)
+            r_runs, _, c_runs, *_ = solve(pw, pu, [], [], r0, c0, static_regressors(pw))
             r0, c0 = np.where(rest[:, None], r_runs, r0), np.where(rest[:, None], c_runs, c0)
-        r, r_f, c, noise = solve(ws, us, fs, cs, r0, c0)
+        r, r_f, c, noise, r_g, r_0 = solve(ws, us, fs, cs, r0, c0, static_regressors(ws))
         r_r = np.array([_dense_reversal(row, model.stride) for row in c]) if n_r else np.zeros((n, 0))
-        self._set_learned(r, r_f, model.n_t, model.stride, model.command_dt, noise, r_r=r_r, r_prior=r0)
+        learned_static = (r_g, r_0, kinematics, GRAVITY) if static else None
+        self._set_learned(r, r_f, model.n_t, model.stride, model.command_dt, noise, r_r=r_r, r_prior=r0, static=learned_static)
         return self
 
     def _prior_pairs(self, prior_runs, model) -> tuple[list, list]:
@@ -796,23 +983,29 @@ class Feedforward:
 
         ``forces`` (N, n_joints) N m, the predicted joint forces along the path, are required with
         force taps and refused without; ``current`` (N, n_joints) N m optionally replaces the
-        current force ``f(k)`` (default: ``forces``).
+        current force ``f(k)`` (default: ``forces``). A static term is computed from ``w`` with
+        the kinematics the filter was fitted with.
         """
         self._check_fitted()
         check_period("w", w, self.command_dt_, owner="the filter's command_dt_")
         w = as_signal("w", w, n_joints=self.r_.shape[0])
         fs, cs = self._path_forces(self.r_f_.shape[1], [w], forces, current, one_path=True)
         f, c = (fs[0], cs[0]) if fs else (np.zeros_like(w), np.zeros_like(w))
-        return TimeSeries(_apply(w, f, c, self.r_, self.r_f_, self.offsets_, *self._reversal()), self.command_dt_)
+        static = self._static()
+        s = np.zeros((w.shape[0], 0)) if static is None else static_term(static[0], w, *static[1:])
+        r_r, r_offsets, r_scale = self._reversal()
+        return TimeSeries(_apply(w, f, c, self.r_, self.r_f_, self.offsets_, r_r, r_offsets, r_scale, s), self.command_dt_)
 
     def stream(self) -> FeedforwardStream:
         """A fresh online filter (see :class:`FeedforwardStream`)."""
         self._check_fitted()
-        return FeedforwardStream(self.r_, self.r_f_, self.offsets_, self.command_dt_, self._reversal())
+        return FeedforwardStream(self.r_, self.r_f_, self.offsets_, self.command_dt_, self._reversal(), self._static())
 
     def save(self, path) -> Path:
         """Write the fitted filter to ``path`` (``.npz`` appended if missing): coefficients plus JSON
-        metadata (format version, units, periods, dead times, hyper-parameters)."""
+        metadata (format version, units, periods, dead times, hyper-parameters). With a static
+        term the file also holds the kinematics' DH table, base, tool and the gravity, so that the
+        loaded filter computes the same commands on its own (joint ranges are not kept)."""
         self._check_fitted()
         meta = {
             "format": "pathlearn.Feedforward",
@@ -826,6 +1019,13 @@ class Feedforward:
                 "command_dt": "s",
                 "noise_std": "rad",
                 "n_t": "model samples",
+                "r_g": "rad kg/(N m) (mass columns), rad kg m/(N m) (first moments)",
+                "r_0": "rad",
+                "static_prior_std": "rad",
+                "static_dh": "m (d, a), rad (alpha, theta_offset)",
+                "static_base": "m (translation)",
+                "static_tool_offset": "m",
+                "gravity": "m/s^2",
             },
             "n_w": self.r_.shape[1],
             "n_f": self.r_f_.shape[1],
@@ -839,22 +1039,53 @@ class Feedforward:
             "reversal_speed": float(self.reversal_speed),
             "reversal_prior_std": float(self.reversal_prior_std),
             "reversal": self.reversal,
+            "static": "none" if self.kinematics_ is None else "gravity",
+            "static_prior_std": float(self.static_prior_std),
         }
         arrays = {"r": self.r_, "r_f": self.r_f_, "noise_std": self.noise_std_, "r_r": self.r_r_, "r_prior": self.r_prior_}
+        kin = self.kinematics_
+        if kin is not None:  # rows d, a, alpha, theta_offset
+            arrays.update(
+                r_g=self.r_g_,
+                r_0=self.r_0_,
+                gravity=self.gravity_,
+                static_dh=np.stack([kin.d, kin.a, kin.alpha, kin.theta_offset]),
+                static_base=kin.base,
+                static_tool_offset=kin.tool_offset,
+                static_tool_rotation=kin.tool_rotation,
+            )
         return _npzfile.write(path, meta, arrays)
 
     @classmethod
     def load(cls, path) -> Feedforward:
-        """Read a filter written by :meth:`save` (format version 3, or 2: no reversal taps, or 1:
-        eq. 4); the round trip is exact.
+        """Read a filter written by :meth:`save` (format version 4, or 3: no static term, or 2: no
+        reversal taps either, or 1: eq. 4); the round trip is exact.
         ``path`` is read as given when it is a file, else with ``.npz`` appended.
 
         Raises ``FileNotFoundError`` for a missing file and :class:`~pathlearn.FormatError`
         (naming the file) for anything wrong in it.
         """
-        path, meta, data = _npzfile.read(path, "pathlearn.Feedforward", (1, 2, FORMAT_VERSION))
+        path, meta, data = _npzfile.read(path, "pathlearn.Feedforward", (1, 2, 3, FORMAT_VERSION))
         with _npzfile.reading(path):
             r_f = data.get("r_f")
+            static = meta.get("static", "none")
+            if static not in STATICS:
+                raise ValueError(f"static: expected one of {STATICS}, got {static!r}")
+            kinematics, extra = None, {}
+            if static == "gravity":
+                dh = data["static_dh"]
+                if np.shape(dh) != (4, 6):
+                    raise ValueError(f"static_dh: expected shape (4, 6) (rows d, a, alpha, theta_offset), got {np.shape(dh)}")
+                kinematics = Kinematics(
+                    d=dh[0],
+                    a=dh[1],
+                    alpha=dh[2],
+                    theta_offset=dh[3],
+                    base=data["static_base"],
+                    tool_offset=data["static_tool_offset"],
+                    tool_rotation=data["static_tool_rotation"],
+                )
+                extra = {"r_g": data["r_g"], "r_0": data["r_0"], "gravity": data["gravity"]}
             return cls.from_coefficients(
                 data["r"],
                 r_f,
@@ -870,4 +1101,7 @@ class Feedforward:
                 prior=meta.get("prior", "zero"),
                 reversal_prior_std=meta.get("reversal_prior_std", 1e-3),
                 reversal=meta.get("reversal", "level"),  # round 1's version-3 files: free taps
+                kinematics=kinematics,
+                static_prior_std=meta.get("static_prior_std", 2e-4),
+                **extra,
             )
