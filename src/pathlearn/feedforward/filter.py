@@ -40,10 +40,12 @@ gear has stiffness ``k_j`` deflects by its gravity torque over ``k_j``, which is
 links' masses and first moments ``pi`` (``theta_j = -pi / k_j``), and a robot that
 follows the path exactly, as an external sensor sees it, needs commands that much ahead of the
 path. The differences of eq. (4) cannot carry such a pose-dependent offset; ``theta_j`` and the
-constant ``b_j`` are estimated with the other coefficients, and the term then corrects paths
-the filter was never trained on, at poses where gravity loads the gears differently. Learned
-from encoder errors alone (the paper's setting) there is nothing static to learn: the encoders
-read the motors, which do not see the deflection.
+constant ``b_j`` are estimated with the other coefficients, and the term then carries the
+deflection to paths the filter was never trained on, where gravity loads the gears differently,
+as far as the training paths determine it: one path leaves many combinations of the link
+parameters open, and a zero prior keeps them small (see ``static_prior_std``; on the simulated
+r3, ``benchmarks/bench_static.py``). Learned from encoder errors alone (the paper's setting)
+there is nothing static to learn: the encoders read the motors, which do not see the deflection.
 """
 
 from __future__ import annotations
@@ -508,7 +510,8 @@ def _dense_reversal(coef: np.ndarray, stride: int) -> np.ndarray:
 
 class Feedforward:
     """The learned feedforward filter of eq. (4), or eq. (5) with force taps, trained on learned
-    commands of one or more paths.
+    commands of one or more paths; optionally with a static term for gears that bend under
+    gravity (``static="gravity"``, see the module docstring).
 
     Parameters
     ----------
