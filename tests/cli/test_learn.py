@@ -192,4 +192,6 @@ def test_learning_from_a_trackers_logs_one_per_run(cli, refused, model_file, rob
     err = refused(*common, "-o", tmp_path / "again.npz", "--iterations", "2", "--sensor-log", tmp_path / "none{run}.csv", "--sensor-wait", "0")
     assert "sensor log: no file" in err and "none0.csv" in err
     assert not (tmp_path / "again.npz").exists()
-    assert refused(*common, "-o", tmp_path / "third.npz", "--sensor-log", folder / "run.csv").startswith("pathlearn: error: --sensor-log: expected a file name with {run}")
+    assert refused(*common, "-o", tmp_path / "third.npz", "--sensor-log", folder / "run.csv").startswith(
+        "pathlearn: error: --sensor-log: expected a file name with {run}"
+    )

@@ -158,7 +158,7 @@ def test_estimator_contract():
         "reversal_speed": 0.002,
         "reversal_prior_std": 1e-3,
         "reversal": "transient",
-        "static": None,
+        "static": "auto",
         "static_prior_std": 2e-4,
     }  # __init__ stores hyper-parameters only
     for call in (lambda: ff.apply(np.zeros((5, 1))), ff.stream, lambda: ff.save("x")):

@@ -223,9 +223,9 @@ def test_static_with_prior_runs_fits_the_runs_with_their_static_term(kin, theta_
 @pytest.mark.parametrize(
     "kwargs, fit_kwargs, error, match",
     [
-        (dict(static="wind"), {}, ValueError, "static: expected None or one of \\('none', 'gravity'\\), got 'wind'"),
-        (dict(static="gravity"), {}, ValueError, "kinematics: static='gravity' needs the arm's kinematics"),
-        ({}, dict(kinematics="kin"), ValueError, "kinematics: this Feedforward has no static term \\(static=None\\), so it takes no kinematics"),
+        (dict(static="wind"), {}, ValueError, "static: expected None, 'auto' or one of \\('none', 'gravity'\\), got 'wind'"),
+        (dict(static="gravity"), {}, ValueError, "kinematics: static='gravity' needs the arm's kinematics for its gravity regressor"),
+        (dict(static=None), dict(kinematics="kin"), ValueError, "kinematics: this Feedforward has no static term \\(static=None\\), so it takes no kinematics"),
         (dict(static="gravity"), dict(kinematics="arm"), TypeError, "kinematics: expected a pathlearn.kinematics.Kinematics"),
         (dict(static="gravity", static_prior_std=0.0), dict(kinematics="kin"), ValueError, "static_prior_std"),
     ],
@@ -249,3 +249,32 @@ def test_static_needs_six_joints_and_its_coefficients_their_kinematics(kin):
         Feedforward.from_coefficients(np.ones((6, 2)), n_t=N_T, command_dt=DT, r_g=np.zeros((6, 20)), kinematics=kin)
     with pytest.raises(pl.NonFiniteError, match="r_0: joint 2 is nan"):
         Feedforward.from_coefficients(np.ones((6, 2)), n_t=N_T, command_dt=DT, r_0=[0, 0, np.nan, 0, 0, 0], kinematics=kin)
+
+
+def _learned_result(w, u, *, sensed):
+    """A LearnResult whose best commands are ``u`` for the path ``w`` (a measurement attached when ``sensed``)."""
+    run = pl.Run(dt=DT, command=u, measured=w)
+    it = pl.learning.Iteration(0, True, 1.0, np.zeros(6), np.zeros(6), (), None, None)
+    measurements = (pl.TcpMeasurement([0.0, 1.0], np.zeros((2, 3))),) if sensed else ()
+    return pl.LearnResult(runs=(run,), history=(it,), best_iteration=0, stop_reason="done", measurements=measurements)
+
+
+def test_auto_fits_the_static_term_to_commands_learned_from_a_sensor(kin, theta_true):
+    model = _model()
+    w = _motion()
+    u = _commands(kin, w, theta_true, np.zeros(6), model)
+    sensed, encoders = _learned_result(w, u, sensed=True), _learned_result(w, u, sensed=False)
+    auto = Feedforward(n_w=3).fit(w, sensed, model=model, kinematics=kin)
+    explicit = Feedforward(n_w=3, static="gravity").fit(w, u, model=model, kinematics=kin)
+    assert auto.static_ == "gravity" and auto.static == "auto"
+    np.testing.assert_array_equal(auto.r_g_, explicit.r_g_)
+    np.testing.assert_array_equal(auto.r_, explicit.r_)
+    # encoder-learned (or plain arrays): no static term, kinematics or not, as the paper
+    plain = Feedforward(n_w=3).fit(w, u, model=model)
+    for ff in (Feedforward(n_w=3).fit(w, encoders, model=model, kinematics=kin), Feedforward(n_w=3).fit(w, [encoders], model=model)):
+        assert ff.static_ == "none" and ff.kinematics_ is None
+        np.testing.assert_array_equal(ff.r_, plain.r_)
+    with pytest.raises(ValueError, match=r"kinematics: the commands were learned from a sensor, so static='auto' fits the static term.*static='none'"):
+        Feedforward(n_w=3).fit(w, sensed, model=model)
+    with pytest.raises(ValueError, match=r"static: expected None, 'auto' or one of \('none', 'gravity'\), got 'yes'"):
+        Feedforward(n_w=3, static="yes").fit(w, u, model=model)

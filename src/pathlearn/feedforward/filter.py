@@ -376,11 +376,26 @@ class FeedforwardStream:
         return out
 
 
-def _static_kind(value) -> str:
-    """``static`` as one of :data:`STATICS` (None is ``"none"``); a clear error otherwise."""
+def _static_kind(value, *, sensed: bool = False) -> str:
+    """``static`` as one of :data:`STATICS` (None is ``"none"``, ``"auto"`` is ``"gravity"`` for
+    commands learned from a sensor, ``sensed``); a clear error otherwise."""
+    if value == "auto":
+        return "gravity" if sensed else "none"
     if value is None or (isinstance(value, str) and value in STATICS):
         return "none" if value is None else value
-    raise ValueError(f"static: expected None or one of {STATICS}, got {value!r}")
+    raise ValueError(f"static: expected None, 'auto' or one of {STATICS}, got {value!r}")
+
+
+def _learned_commands(u_new) -> tuple[object, bool]:
+    """``u_new`` with each :class:`~pathlearn.LearnResult` replaced by its best commands, and
+    whether any of them was learned from a sensor."""
+    from ..learning import LearnResult
+
+    if isinstance(u_new, LearnResult):
+        return u_new.commands, u_new.sensed
+    if isinstance(u_new, (list, tuple)) and any(isinstance(u, LearnResult) for u in u_new):
+        return [u.commands if isinstance(u, LearnResult) else u for u in u_new], any(isinstance(u, LearnResult) and u.sensed for u in u_new)
+    return u_new, False
 
 
 def _static_kinematics(kinematics, n_joints: int) -> Kinematics:
@@ -545,11 +560,14 @@ class Feedforward:
         steady friction away). ``"level"`` (round 1): free coefficients, whose sum stays as an
         offset ``sum(r_r) sign(v)`` at every speed; on paths slower than the training path that
         offset made ours worse than eq. (4) (``benchmarks/bench_generalization.py``).
-    static : None or ``"none"`` (default, the paper), or ``"gravity"``
+    static : ``"auto"`` (default), None or ``"none"`` (the paper), or ``"gravity"``
         ``"gravity"`` adds the static term ``Y_j(w(k)) theta_j + b_j`` (module docstring): the
         deflection of elastic gears under gravity, which commands learned from an external
         sensor (a laser tracker, the true link positions) carry and encoder-learned ones do not.
-        :meth:`fit` then needs the arm's ``kinematics``. Six-joint arms only.
+        :meth:`fit` then needs the arm's ``kinematics``. Six-joint arms only. ``"auto"``:
+        ``"gravity"`` when :meth:`fit` is given a :class:`~pathlearn.LearnResult` learned from
+        a sensor (``learn_path(..., sensor=...)``) as ``u_new``, else ``"none"``; ``static_``
+        says which was fitted.
     static_prior_std : float rad
         Prior standard deviation (around zero) of each static coefficient on a common scale: a
         mass column is divided by its largest possible magnitude ``|g| L`` (``L`` the sum of the
@@ -580,6 +598,7 @@ class Feedforward:
     r_0_ : (n_joints,) rad, read-only, the constant offsets ``b_j`` (zeros without a static term)
     kinematics_ : Kinematics or None, the arm the static term's regressor is computed for
     gravity_ : (3,) m/s², read-only, the gravity of the static term's regressor (world frame)
+    static_ : ``"none"`` or ``"gravity"``, the static term fitted (what ``static="auto"`` chose)
     """
 
     def __init__(
@@ -594,7 +613,7 @@ class Feedforward:
         reversal_speed: float = 0.002,
         reversal_prior_std: float = 1e-3,
         reversal: str = "transient",
-        static: str | None = None,
+        static: str | None = "auto",
         static_prior_std: float = 2e-4,
     ):
         self.n_w = n_w
@@ -735,6 +754,7 @@ class Feedforward:
             self.r_0_ = readonly(as_vector("r_0", r_0, size=n, item="joint"))
             self.kinematics_ = _static_kinematics(kinematics, n)
             self.gravity_ = readonly(as_vector("gravity", gravity, size=3))
+        self.static_ = "none" if self.kinematics_ is None else "gravity"
 
     def _static(self):
         """(kinematics, r_g, r_0, gravity) of :func:`~pathlearn.kinematics.gravity.static_term`, or None."""
@@ -785,8 +805,10 @@ class Feedforward:
         ----------
         w : (N, n_joints) rad, or a list of such arrays (one per path)
             Desired positions at the robot's command period ``model.command_dt``.
-        u_new : like ``w``
-            The learned commands for each path (e.g. ``learn_path(...).commands``).
+        u_new : like ``w``, or LearnResult (or a list of them)
+            The learned commands for each path (e.g. ``learn_path(...).commands``, or the
+            :class:`~pathlearn.LearnResult` itself: its best commands, and with ``static="auto"``
+            the static term when it was learned from a sensor).
         model : JointModels
             Gives each joint's dead time and the stride ``model.dt / model.command_dt``.
         forces : like ``w``, N m; required with ``n_f > 0``, refused with ``n_f = 0``
@@ -835,14 +857,24 @@ class Feedforward:
         if transient and n_r == 1:
             raise ValueError("n_r: the transient reversal taps need n_r >= 2 (their coefficients sum to zero), got 1")
         n_rev = n_r - 1 if transient and n_r else n_r  # free reversal coefficients
-        static = _static_kind(self.static) == "gravity"
+        u_new, sensed = _learned_commands(u_new)
+        static = _static_kind(self.static, sensed=sensed) == "gravity"
         static_prior_std = as_positive("static_prior_std", self.static_prior_std)
         if not isinstance(model, JointModels):
             raise TypeError(f"model: expected JointModels, got {type(model).__name__}")
         if static and kinematics is None:
-            raise ValueError("kinematics: static='gravity' needs the arm's kinematics for its gravity regressor: fit(..., kinematics=robot.kinematics)")
-        if not static and kinematics is not None:
+            why = (
+                "the commands were learned from a sensor, so static='auto' fits the static term, which needs"
+                if self.static == "auto"
+                else "static='gravity' needs"
+            )
+            raise ValueError(
+                f"kinematics: {why} the arm's kinematics for its gravity regressor: fit(..., kinematics=robot.kinematics), or Feedforward(static='none')"
+            )
+        if not static and kinematics is not None and self.static != "auto":
             raise ValueError(f"kinematics: this Feedforward has no static term (static={self.static!r}), so it takes no kinematics; set static='gravity'")
+        if not static:
+            kinematics = None
         if static:
             kinematics = _static_kinematics(kinematics, model.n_joints)
             column_scale = _static_scale(kinematics, np.asarray(GRAVITY))
