@@ -140,3 +140,20 @@ def test_a_robot_with_a_home_and_no_kinematics_checks_the_limits(cli, refused, l
 def test_help_ends_with_an_example(help_text):
     lines = help_text("fit").rstrip().splitlines()
     assert lines[-2] == "example:" and lines[-1] == "  pathlearn fit path.csv learned.npz --model model.npz --robot robot.toml -o ff.npz"
+
+
+def test_commands_learned_from_a_sensor_give_the_filter_its_static_term(cli, refused, learned, robot_file, tmp_path):
+    model, model_file, pairs, paths, _ = learned
+    robot = pl.sim.ManutecR3(dt=DT)
+    tracker = pl.sim.LaserTracker(robot.kinematics, seed=5, clock_offset=3.0)
+    sensed = pl.learn_path(robot, pl.TimeSeries(paths[0], DT), model, iterations=2, progress=False, sensor=tracker)
+    sensed_file = sensed.save(tmp_path / "sensed.npz")
+    code, out, err = cli("fit", pairs[0], sensed_file, "--model", model_file, "--robot", robot_file, "-o", tmp_path / "ff.npz")
+    assert code == 0, err
+    assert "and a static term (gravity through the gears: learned from a sensor)" in out
+    ff = pl.Feedforward.load(tmp_path / "ff.npz")
+    expected = pl.Feedforward(n_w=7).fit([paths[0]], [sensed], model=model, kinematics=robot.kinematics)
+    assert ff.static_ == "gravity"
+    np.testing.assert_array_equal(ff.r_g_, expected.r_g_)
+    err = refused("fit", pairs[0], sensed_file, "--model", model_file, "-o", tmp_path / "ff2.npz")
+    assert "--robot: the commands were learned from a sensor" in err

@@ -17,7 +17,9 @@ model's command period, and what was learned for it: the .npz of `pathlearn lear
 commands; it must have learned this path), or a command file `time, command_1..command_n` (rad,
 or degrees with --degrees) at that period, of as many rows. With --robot the paths are checked
 against its limits. Writes pl.Feedforward(n_w=...).fit(paths, learned, model=...) with
-Feedforward.save.
+Feedforward.save. Commands learned from a sensor (`pathlearn learn --sensor-log`) carry the gears'
+static deflection: the filter then gets its static term (Feedforward(static="auto")), which needs
+the robot file's kinematics (--robot).
 
 example:
   pathlearn fit path.csv learned.npz --model model.npz --robot robot.toml -o ff.npz
@@ -50,18 +52,23 @@ def run(args) -> int:
         paths.append(q)
         learned.append(commands)
     try:
-        ff = pl.Feedforward(n_w=n_w, prior_std=prior_std).fit(paths, learned, model=model)
+        sensed = any(isinstance(x, pl.LearnResult) and x.sensed for x in learned)
+        if sensed and getattr(bot, "kinematics", None) is None:
+            raise ValueError("--robot: the commands were learned from a sensor, so the filter gets a static term, which needs the robot file's kinematics")
+        kinematics = bot.kinematics if sensed else None
+        ff = pl.Feedforward(n_w=n_w, prior_std=prior_std).fit(paths, learned, model=model, kinematics=kinematics)
     except ValueError as exc:
-        raise as_flags(exc, {"n_w": "--n-w", "prior_std": "--prior-std"}) from None
+        raise as_flags(exc, {"n_w": "--n-w", "prior_std": "--prior-std", "kinematics": "--robot"}) from None
     written = ff.save(out)
-    print(f"fitted {ff.r_.shape[0]} joints, {ff.r_.shape[1]} taps each, on {len(paths)} path{'' if len(paths) == 1 else 's'}; wrote {written}")
+    static = "" if ff.static_ == "none" else " and a static term (gravity through the gears: learned from a sensor)"
+    print(f"fitted {ff.r_.shape[0]} joints, {ff.r_.shape[1]} taps each{static}, on {len(paths)} path{'' if len(paths) == 1 else 's'}; wrote {written}")
     return 0
 
 
 def _learned_commands(name: str, q, path_name: str, start: float, dt: float, args):
-    """The commands learned for the path ``q`` (of file ``path_name``, first time ``start``) at
-    ``dt`` s: the best commands of a LearnResult file (its first run must be ``q``), or a command
-    table's."""
+    """What was learned for the path ``q`` (of file ``path_name``, first time ``start``) at
+    ``dt`` s: a LearnResult file's result (its first run must be ``q``), or a command table's
+    commands."""
     import pathlearn as pl
 
     if Path(name).suffix.lower() in FORMATS:
@@ -76,9 +83,10 @@ def _learned_commands(name: str, q, path_name: str, start: float, dt: float, arg
         commands, learned_for = result.commands, np.asarray(result.runs[0].command)
     if commands.shape != q.shape:
         raise ValueError(f"{name}: {commands.shape} commands (rows, joints), expected {q.shape} like {path_name} at {dt * 1e3:g} ms")
-    if learned_for is not None:
-        _same_path(name, learned_for, path_name, np.asarray(q), start, dt, args.degrees)
-    return commands
+    if learned_for is None:
+        return commands
+    _same_path(name, learned_for, path_name, np.asarray(q), start, dt, args.degrees)
+    return result
 
 
 def _same_path(name: str, learned_for, path_name: str, q, start: float, dt: float, degrees: bool) -> None:
