@@ -1,6 +1,6 @@
 """The demo's JSON is a contract that other programs read: its keys, nesting, types and list
 lengths, as written by the demo on 2026-12-16 (``pathlearn demo --quick --seed 0`` and the full
-demo; ``beyond_the_paper`` added with issue 11). Keys may be added; renaming or removing one, or
+demo; ``beyond_the_paper`` added with issue 11, ``true_accuracy`` with issue 12). Keys may be added; renaming or removing one, or
 changing a type, fails here."""
 
 import copy
@@ -81,6 +81,20 @@ SCHEMA = {
         # Table 1's circle, then the ten rows of Table 2
         "paper_paths": ListOf({"table": STR, "path": STR, "speed_mm_s": INT, "eq4_mm": FLOAT, "ours_mm": FLOAT, "paper_mm": FLOAT}, 11),
         "test_paths": ListOf({"path": STR, "speed_mm_s": INT, "payload_kg": FLOAT, "without_mm": FLOAT, "eq4_mm": FLOAT, "ours_mm": FLOAT}, 10),
+        "limited": ListOf(STR),
+    },
+    "true_accuracy": {
+        "tracker": {"rate": FLOAT, "latency": FLOAT, "noise_std": FLOAT, "clock_offset": FLOAT, "clock_drift": FLOAT},
+        "table1": {
+            "path": STR,
+            "speed_mm_s": INT,
+            "encoder_learned": {"true_mm": FLOAT, "encoders_mm": FLOAT},
+            "tracker_learned": {"true_mm": FLOAT, "encoders_mm": FLOAT, "sensed_mm": FLOAT, "iterations": INT, "clock_offset_s": FLOAT, "clock_drift": FLOAT},
+        },
+        "training": {"path": STR, "true_mm": ListOf(FLOAT)},
+        "table2": ListOf(
+            {"path": STR, "speed_mm_s": INT, "encoder_trained_true_mm": FLOAT, "tracker_trained_true_mm": FLOAT, "tracker_trained_encoders_mm": FLOAT}, 10
+        ),
         "limited": ListOf(STR),
     },
 }

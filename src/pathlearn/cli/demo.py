@@ -8,7 +8,7 @@ from pathlib import Path
 from ._common import writable
 
 DEMO_EPILOG = """\
-OUT may be new, empty, or a folder an earlier demo wrote: the demo writes report.md, seven PNG
+OUT may be new, empty, or a folder an earlier demo wrote: the demo writes report.md, eight PNG
 figures and the JSON, lists them in OUT/.pathlearn-demo.json, and replaces on later runs only the
 files listed there. It never deletes or touches other files; if a file it would write exists and
 no demo wrote it (nor the --json file), it stops before any work unless --force is given.

@@ -3,8 +3,9 @@
 :func:`run_demo` is a thin layer over the public API and returns a typed
 :class:`~pathlearn.reports.results.DemoResult`. Table 3 needs only the identified model and the
 robot's parameters, so it runs in a second process while Tables 1 and 2 run in this one; its
-robots have their own seeds, so the numbers are those of a run in one process. The last stage,
-beyond the paper, runs after Table 2 and changes none of the paper's tables.
+robots have their own seeds, so the numbers are those of a run in one process. The last stages,
+beyond the paper and the true accuracy (learning from a simulated laser tracker, the paper's
+outlook), run after Table 2 and change none of the paper's tables.
 """
 
 from __future__ import annotations
@@ -19,13 +20,24 @@ from ..identification import JointModels, identify, training_motion
 from ..interfaces import Run
 from ..learning import learn_path, within_limits
 from ..metrics import path_errors
-from ..sim import ManutecR3
+from ..sim import LaserTracker, ManutecR3
 from . import experiments as ex
 from ._progress import stage
 from .analysis import diagnose
 from .generalization import SUITE, joints_of, robot_for
 from .paper import PAPER
-from .results import BeyondThePaper, DemoResult, LearnedPath, PaperPathOurs, RunErrors, SuitePathOurs, Table1Result, Table2Row
+from .results import (
+    BeyondThePaper,
+    DemoResult,
+    LearnedPath,
+    PaperPathOurs,
+    RunErrors,
+    SuitePathOurs,
+    Table1Result,
+    Table2Row,
+    TrueAccuracy,
+    TrueAccuracyRow,
+)
 from .table3 import run_table3
 
 #: s, the learning period: twice the 8 ms command period, as in the paper (sect. 2.1)
@@ -36,6 +48,9 @@ N_W = 7
 N_R = 11
 #: mm/s, speeds of Table 1's circle and of the training path (Table 2's first row).
 TABLE1_SPEED, TRAINING_SPEED = 375, 500
+#: The simulated laser tracker of the true-accuracy stage: 1 kHz, 15 um noise per axis, 2 ms
+#: latency, its clock 0.37 s ahead of the controller's and 50 ppm fast (found again from the data).
+TRACKER = {"rate": 1000.0, "latency": 0.002, "noise_std": 15e-6, "clock_offset": 0.37, "clock_drift": 50e-6}
 
 
 def identify_model(robot, seed: int) -> tuple[JointModels, Run]:
@@ -64,11 +79,13 @@ def fit_feedforward(training: LearnedPath, model: JointModels) -> Feedforward:
     return Feedforward(n_w=N_W).fit(training.q_des, training.learned.commands, model=model)
 
 
-def fit_ours(training: LearnedPath, model: JointModels, excitation: Run) -> Feedforward:
+def fit_ours(training: LearnedPath, model: JointModels, excitation: Run, kinematics=None) -> Feedforward:
     """Beyond the paper: ours, ``Feedforward(n_w=N_W, prior="model", n_r=N_R)`` fitted to the same
     training path as :func:`fit_feedforward`, with ``prior_runs=excitation`` (the identification
-    run) for the joints the training path does not move; as ``benchmarks/bench_generalization.py``."""
-    return Feedforward(n_w=N_W, prior="model", n_r=N_R).fit(training.q_des, training.learned.commands, model=model, prior_runs=excitation)
+    run) for the joints the training path does not move; as ``benchmarks/bench_generalization.py``.
+    A training path learned from a sensor gives it its static term too (``static="auto"``),
+    which needs the ``kinematics``."""
+    return Feedforward(n_w=N_W, prior="model", n_r=N_R).fit(training.q_des, training.learned, model=model, prior_runs=excitation, kinematics=kinematics)
 
 
 def _feedforward_run(robot, ff: Feedforward, q, label: str, limited: list) -> Run:
@@ -139,6 +156,54 @@ def beyond_the_paper(robot, ff: Feedforward, ours: Feedforward, table1: Table1Re
     return BeyondThePaper(ours, tuple(paper_paths), tuple(test_paths), tuple(limited))
 
 
+def tracker_for(robot, seed: int) -> LaserTracker:
+    """The true-accuracy stage's laser tracker (:data:`TRACKER`) on ``robot``, its noise seeded by ``seed``."""
+    return LaserTracker(robot.kinematics, seed=seed, **TRACKER)
+
+
+def true_accuracy(
+    robot,
+    model: JointModels,
+    identification: Run,
+    table1: Table1Result,
+    training: LearnedPath,
+    table2: tuple[Table2Row, ...],
+    *,
+    seed: int,
+    iterations: int,
+    progress=True,
+) -> TrueAccuracy:
+    """Stage 8, the paper's outlook: learn Table 1's circle and the training path from a laser
+    tracker (:func:`tracker_for`), fit ours with its static term (:func:`fit_ours`) to the
+    tracker-learned training path, remove the tracker and run Table 2's paths with it. Compared
+    in true errors with the encoder-learned ``table1``, ``training`` and ``table2``."""
+    kin, tracker = robot.kinematics, tracker_for(robot, seed)
+
+    def learned(path: LearnedPath) -> LearnedPath:
+        return LearnedPath(
+            path.name, path.speed_mm_s, path.q_des, learn_path(robot, path.q_des, model, iterations=iterations, sensor=tracker, progress=progress)
+        )
+
+    circle, trained = learned(table1.learning), learned(training)
+    ff = fit_ours(trained, model, identification, kinematics=kin)
+    limited: list[str] = []
+    rows = []
+    for row in table2:
+        run = _feedforward_run(robot, ff, row.q_des, f"tracker-trained ours, {row.path} at {row.speed_mm_s} mm/s", limited)
+        rows.append(TrueAccuracyRow(row.path, row.speed_mm_s, row.feedforward, _errors(kin, row.q_des, run)))
+    return TrueAccuracy(
+        tracker=dict(TRACKER),
+        circle=circle,
+        circle_encoders=table1.commands,
+        circle_tracker=_errors(kin, circle.q_des, circle.learned.best_run),
+        training=trained,
+        training_true_mm=tuple(path_errors(kin, trained.q_des, run.true).pose_mean * 1e3 for run in trained.learned.runs),
+        feedforward=ff,
+        table2=tuple(rows),
+        limited=tuple(limited),
+    )
+
+
 def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> DemoResult:
     """Run the paper (Tables 1-3) on the simulated robot, and ours beyond it.
 
@@ -154,7 +219,7 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
     """
     iterations = 5 if quick else 20
     robot = ManutecR3(seed=seed)
-    n_stages = 8
+    n_stages = 9
     # spawn: a fresh interpreter, whatever threads this one has; it loads the numba cache itself
     with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
         stage("", 1, n_stages, "identifying the joint models from a slow motion with excitation", progress)
@@ -182,7 +247,10 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
         stage("", 7, n_stages, "beyond the paper: ours on Tables 1-2's paths and on the suite's test paths", progress)
         beyond = beyond_the_paper(robot, ff, fit_ours(training, model, identification), table1, table2, seed)
 
-        stage("", 8, n_stages, "Table 3: waiting for the second process", progress)
+        stage("", 8, n_stages, f"true accuracy: Table 1's circle and the training path learned from a laser tracker ({iterations} iterations)", progress)
+        truth = true_accuracy(robot, model, identification, table1, training, table2, seed=seed, iterations=iterations, progress=progress)
+
+        stage("", 9, n_stages, "Table 3: waiting for the second process", progress)
         return DemoResult(
             seed=seed,
             quick=quick,
@@ -197,4 +265,5 @@ def run_demo(*, seed: int = 0, quick: bool = False, progress: bool = True) -> De
             table2=table2,
             table3=table3.result(),
             beyond_the_paper=beyond,
+            true_accuracy=truth,
         )

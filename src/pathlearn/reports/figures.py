@@ -19,6 +19,7 @@ FIGURES = {
     "table2_paths": "table2_error_along_paths.png",
     "figure7": "fig7_sensed_minus_measured.png",
     "beyond_the_paper": "beyond_the_paper_test_paths.png",
+    "true_accuracy": "true_accuracy_along_circle.png",
 }
 
 
@@ -66,4 +67,13 @@ def write_figures(demo: DemoResult, out: Path) -> list[Path]:
     title = f"Beyond the paper: the suite's test paths, both feedforwards trained on {trained_on} only"
     ax = plots.plot_generalization(rows, ax=plots.axes(plots.WIDE), title=title)
     plots.save(ax, out / FIGURES["beyond_the_paper"])
+
+    truth = demo.true_accuracy
+    errors = {
+        "encoder-learned commands: true": truth.circle_encoders.true,
+        "tracker-learned commands: true": truth.circle_tracker.true,
+        "tracker-learned commands: encoders": truth.circle_tracker.encoders,
+    }
+    ax = plots.plot_error_along_path(errors, dt, ax=plots.axes(), title="True accuracy: Table 1's circle learned from the encoders and from a laser tracker")
+    plots.save(ax, out / FIGURES["true_accuracy"])
     return [out / name for name in FIGURES.values()]

@@ -46,6 +46,7 @@ def demo_json(demo: DemoResult, runtime_s: float) -> dict:
         "runtime_s": runtime_s,
         "diagnosis": {"table2": [{"path": row.path, "speed_mm_s": row.speed_mm_s, **_diagnosis(row.diagnosis)} for row in demo.table2]},
         "beyond_the_paper": _beyond_the_paper(demo),
+        "true_accuracy": demo.true_accuracy.table(),
     }
 
 

@@ -99,6 +99,46 @@ def _beyond_the_paper(demo: DemoResult) -> list[str]:
     ]
 
 
+def _true_accuracy(demo: DemoResult) -> list[str]:
+    """The report's section "True accuracy": learning from a simulated laser tracker, in true errors."""
+    truth = demo.true_accuracy.table()
+    t1, tracker = truth["table1"], truth["tracker"]
+    learned, encoder = t1["tracker_learned"], t1["encoder_learned"]
+    rows = [f"{'path':<52} {'mm/s':>5} {'eq. (4), encoders':>18} {'ours, tracker':>14} {'(its encoders)':>15}"]
+    rows += [
+        f"{r['path']:<52} {r['speed_mm_s']:>5} {r['encoder_trained_true_mm']:>18.3f} {r['tracker_trained_true_mm']:>14.3f} {r['tracker_trained_encoders_mm']:>15.3f}"
+        for r in truth["table2"]
+    ]
+    return [
+        "## True accuracy: learning from a laser tracker",
+        "",
+        "The paper's outlook (section 4): the real error \"may be learned except for the stochastic noise, provided that the real "
+        'control error can be sensed. This sensing setup can be removed after learning." A simulated laser tracker '
+        f"(`pl.sim.LaserTracker`: {tracker['rate']:g} Hz, {tracker['noise_std'] * 1e6:g} um noise per axis, "
+        f"{tracker['latency'] * 1e3:g} ms latency, its own clock {tracker['clock_offset']:g} s ahead and "
+        f"{tracker['clock_drift'] * 1e6:g} ppm fast) measures the tool; `pl.learn_path(..., sensor=tracker)` aligns each "
+        "measurement to the run's clock from the motion itself and learns the error it sees. Every figure here is a true one "
+        "(link side), the encoders' in parentheses.",
+        "",
+        f"- Table 1's circle, {t1['speed_mm_s']} mm/s: encoder-learned commands {encoder['true_mm']:.3f} mm true "
+        f"({encoder['encoders_mm']:.3f} mm at the encoders); tracker-learned {learned['true_mm']:.3f} mm true "
+        f"({learned['encoders_mm']:.3f} mm at the encoders, which now read the gear deflection the commands compensate), after "
+        f"{learned['iterations']} iterations; the clock found: offset {learned['clock_offset_s']:.6f} s, drift "
+        f"{learned['clock_drift'] * 1e6:.1f} ppm.",
+        f"- The training path ({truth['training']['path']}) learned from the tracker: {truth['training']['true_mm'][0]:.3f} -> "
+        f"{truth['training']['true_mm'][demo.true_accuracy.training.learned.best_iteration]:.3f} mm true (its best run). Ours with its static term (the gears' deflection under gravity as a "
+        'function of the planned pose, `Feedforward(static="auto")`) is fitted to it; then the tracker is removed and '
+        "Table 2's paths run with the feedforward alone:",
+        "",
+        "```",
+        *rows,
+        "```",
+        "",
+        f"![True accuracy]({FIGURES['true_accuracy']})",
+        "",
+    ]
+
+
 def write_markdown(demo: DemoResult, out: Path, runtime_s: float) -> Path:
     """The report tying tables and figures together, ``out/``:data:`REPORT`; ``runtime_s`` (s) is the
     wall time of the whole demo."""
@@ -176,6 +216,7 @@ def write_markdown(demo: DemoResult, out: Path, runtime_s: float) -> Path:
         format_table2([row.table(true=True) for row in demo.table2]),
         "```",
         "",
+        *_true_accuracy(demo),
         "## Where we fall short of the paper",
         "",
     ]

@@ -379,6 +379,91 @@ class BeyondThePaper:
 
 
 @dataclass(frozen=True, eq=False)
+class TrueAccuracyRow:
+    """True accuracy: a row of Table 2 with the paper's feedforward and with the tracker-trained one.
+
+    Attributes
+    ----------
+    path : str, the paper's name of the path
+    speed_mm_s : int, mm/s
+    encoder_trained : RunErrors, eq. (4) trained on encoder-learned commands (Table 2's own run)
+    tracker_trained : RunErrors, ours with its static term, trained on the tracker-learned
+        training path, run without the tracker
+    """
+
+    path: str
+    speed_mm_s: int
+    encoder_trained: RunErrors
+    tracker_trained: RunErrors
+
+    def table(self) -> dict:
+        """The row in the JSON's layout (mean Cartesian pose errors, mm)."""
+        return {
+            "path": self.path,
+            "speed_mm_s": self.speed_mm_s,
+            "encoder_trained_true_mm": self.encoder_trained.true.pose_mean * 1e3,
+            "tracker_trained_true_mm": self.tracker_trained.true.pose_mean * 1e3,
+            "tracker_trained_encoders_mm": self.tracker_trained.encoders.pose_mean * 1e3,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class TrueAccuracy:
+    """True accuracy (the paper's outlook): learning from a laser tracker, then removing it.
+
+    Attributes
+    ----------
+    tracker : dict, the simulated tracker's settings (rate Hz, latency s, noise_std m,
+        clock_offset s, clock_drift)
+    circle : LearnedPath, Table 1's circle learned from the tracker
+    circle_encoders, circle_tracker : RunErrors, Table 1's circle with the encoder-learned
+        commands (Table 1's own) and with the tracker-learned ones
+    training : LearnedPath, the feedforward's training path learned from the tracker
+    training_true_mm : tuple of float mm, the true mean pose error of each of its executions
+    feedforward : Feedforward, ours with its static term fitted to ``training``
+    table2 : tuple of TrueAccuracyRow
+    limited : tuple of str, what :func:`pathlearn.learning.within_limits` did to its commands
+    """
+
+    tracker: dict
+    circle: LearnedPath
+    circle_encoders: RunErrors
+    circle_tracker: RunErrors
+    training: LearnedPath
+    training_true_mm: tuple[float, ...]
+    feedforward: Feedforward
+    table2: tuple[TrueAccuracyRow, ...]
+    limited: tuple[str, ...]
+
+    def table(self) -> dict:
+        """The JSON's ``true_accuracy`` object (errors in mm)."""
+        learned = self.circle.learned
+        alignment = learned.history[learned.best_iteration].alignment
+        return {
+            "tracker": dict(self.tracker),
+            "table1": {
+                "path": self.circle.name,
+                "speed_mm_s": self.circle.speed_mm_s,
+                "encoder_learned": {"true_mm": self.circle_encoders.true.pose_mean * 1e3, "encoders_mm": self.circle_encoders.encoders.pose_mean * 1e3},
+                "tracker_learned": {
+                    "true_mm": self.circle_tracker.true.pose_mean * 1e3,
+                    "encoders_mm": self.circle_tracker.encoders.pose_mean * 1e3,
+                    "sensed_mm": learned.history[learned.best_iteration].cartesian.pose_mean * 1e3,
+                    "iterations": learned.n_iterations,
+                    "clock_offset_s": alignment.offset,
+                    "clock_drift": alignment.drift,
+                },
+            },
+            "training": {
+                "path": f"{self.training.name} at {self.training.speed_mm_s} mm/s",
+                "true_mm": list(self.training_true_mm),
+            },
+            "table2": [row.table() for row in self.table2],
+            "limited": list(self.limited),
+        }
+
+
+@dataclass(frozen=True, eq=False)
 class DemoResult:
     """Everything ``pathlearn demo`` measured.
 
@@ -397,6 +482,7 @@ class DemoResult:
     table2 : tuple of Table2Row
     table3 : Table3Result
     beyond_the_paper : BeyondThePaper, ours on the paper's paths and on the suite's test paths
+    true_accuracy : TrueAccuracy, learning from a laser tracker (true errors)
     """
 
     seed: int
@@ -412,3 +498,4 @@ class DemoResult:
     table2: tuple[Table2Row, ...]
     table3: Table3Result
     beyond_the_paper: BeyondThePaper
+    true_accuracy: TrueAccuracy
