@@ -53,9 +53,9 @@ def run(args) -> int:
         learned.append(commands)
     try:
         sensed = any(isinstance(x, pl.LearnResult) and x.sensed for x in learned)
-        if sensed and getattr(bot, "kinematics", None) is None:
+        kinematics = getattr(bot, "kinematics", None) if sensed else None
+        if sensed and kinematics is None:
             raise ValueError("--robot: the commands were learned from a sensor, so the filter gets a static term, which needs the robot file's kinematics")
-        kinematics = bot.kinematics if sensed else None
         ff = pl.Feedforward(n_w=n_w, prior_std=prior_std).fit(paths, learned, model=model, kinematics=kinematics)
     except ValueError as exc:
         raise as_flags(exc, {"n_w": "--n-w", "prior_std": "--prior-std", "kinematics": "--robot"}) from None

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -11,6 +12,9 @@ from .. import _npzfile
 from .._validation import readonly
 from ..interfaces import Run, TcpMeasurement
 from ..metrics import PathErrors
+
+if TYPE_CHECKING:
+    from ..sensing import TcpAlignment
 
 __all__ = ["LearnResult", "Iteration", "Update"]
 
@@ -104,7 +108,7 @@ class Iteration:
     cartesian: PathErrors | None
     actions: tuple[str, ...] = ()
     encoder_cartesian: PathErrors | None = None
-    alignment: object | None = None
+    alignment: TcpAlignment | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "joint_mean", readonly(self.joint_mean))
@@ -267,7 +271,14 @@ class LearnResult:
 
                     a = h["alignment"]
                     fields = {name: data[f"it{i}_alignment_{name}"] for name in a["arrays"]}
-                    alignment = TcpAlignment(**fields, **{name: float(a[name]) for name in _ALIGNMENT_NUMBERS})
+                    alignment = TcpAlignment(
+                        position=fields["position"],
+                        valid=fields["valid"],
+                        orientation=fields.get("orientation"),
+                        offset=float(a["offset"]),
+                        drift=float(a["drift"]),
+                        residual_std=float(a["residual_std"]),
+                    )
                 history.append(
                     Iteration(
                         index=int(h["index"]),
@@ -291,7 +302,7 @@ class LearnResult:
             speed_scale = 1.0 if v1 else meta["speed_scale"]
             if isinstance(speed_scale, bool) or not isinstance(speed_scale, (int, float)) or not 0 < speed_scale <= 1:
                 raise ValueError(f"speed_scale: expected a number in (0, 1], got {speed_scale!r}")
-            measurements = ()
+            measurements: tuple[TcpMeasurement, ...] = ()
             if not before_sensors:
                 measurements = tuple(
                     TcpMeasurement(**{name: data[f"measurement{i}_{name}"] for name in present}) for i, present in enumerate(meta["measurements"])

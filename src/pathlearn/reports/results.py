@@ -439,6 +439,8 @@ class TrueAccuracy:
         """The JSON's ``true_accuracy`` object (errors in mm)."""
         learned = self.circle.learned
         alignment = learned.history[learned.best_iteration].alignment
+        if alignment is None:
+            raise ValueError("true_accuracy: its Table 1 circle was not learned from a sensor")
         return {
             "tracker": dict(self.tracker),
             "table1": {
@@ -448,7 +450,7 @@ class TrueAccuracy:
                 "tracker_learned": {
                     "true_mm": self.circle_tracker.true.pose_mean * 1e3,
                     "encoders_mm": self.circle_tracker.encoders.pose_mean * 1e3,
-                    "sensed_mm": learned.history[learned.best_iteration].cartesian.pose_mean * 1e3,
+                    "sensed_mm": learned.cartesian[learned.best_iteration].pose_mean * 1e3,
                     "iterations": learned.n_iterations,
                     "clock_offset_s": alignment.offset,
                     "clock_drift": alignment.drift,
