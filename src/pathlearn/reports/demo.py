@@ -156,11 +156,6 @@ def beyond_the_paper(robot, ff: Feedforward, ours: Feedforward, table1: Table1Re
     return BeyondThePaper(ours, tuple(paper_paths), tuple(test_paths), tuple(limited))
 
 
-def tracker_for(robot, seed: int) -> LaserTracker:
-    """The true-accuracy stage's laser tracker (:data:`TRACKER`) on ``robot``, its noise seeded by ``seed``."""
-    return LaserTracker(robot.kinematics, seed=seed, **TRACKER)
-
-
 def true_accuracy(
     robot,
     model: JointModels,
@@ -171,17 +166,20 @@ def true_accuracy(
     *,
     seed: int,
     iterations: int,
+    tracker: dict = TRACKER,
     progress=True,
 ) -> TrueAccuracy:
     """Stage 8, the paper's outlook: learn Table 1's circle and the training path from a laser
-    tracker (:func:`tracker_for`), fit ours with its static term (:func:`fit_ours`) to the
-    tracker-learned training path, remove the tracker and run Table 2's paths with it. Compared
-    in true errors with the encoder-learned ``table1``, ``training`` and ``table2``."""
-    kin, tracker = robot.kinematics, tracker_for(robot, seed)
+    tracker (``pl.sim.LaserTracker(robot.kinematics, seed=seed, **tracker)``, default
+    :data:`TRACKER`), fit ours with its static term (:func:`fit_ours`) to the tracker-learned
+    training path, remove the tracker and run Table 2's paths with it. Compared in true errors
+    with the encoder-learned ``table1``, ``training`` and ``table2``."""
+    kin, settings = robot.kinematics, dict(tracker)
+    sensor = LaserTracker(kin, seed=seed, **settings)
 
     def learned(path: LearnedPath) -> LearnedPath:
         return LearnedPath(
-            path.name, path.speed_mm_s, path.q_des, learn_path(robot, path.q_des, model, iterations=iterations, sensor=tracker, progress=progress)
+            path.name, path.speed_mm_s, path.q_des, learn_path(robot, path.q_des, model, iterations=iterations, sensor=sensor, progress=progress)
         )
 
     circle, trained = learned(table1.learning), learned(training)
@@ -192,7 +190,7 @@ def true_accuracy(
         run = _feedforward_run(robot, ff, row.q_des, f"tracker-trained ours, {row.path} at {row.speed_mm_s} mm/s", limited)
         rows.append(TrueAccuracyRow(row.path, row.speed_mm_s, row.feedforward, _errors(kin, row.q_des, run)))
     return TrueAccuracy(
-        tracker=dict(TRACKER),
+        tracker=settings,
         circle=circle,
         circle_encoders=table1.commands,
         circle_tracker=_errors(kin, circle.q_des, circle.learned.best_run),
