@@ -49,7 +49,7 @@ def _output_paths(args) -> tuple[Path, Path]:
 def run(args) -> int:
     start = time.perf_counter()  # runtime_s: the whole demo, from here to the figures written
     out, json_path = _output_paths(args)
-    from ..reports import format_beyond_paper, format_beyond_suite, format_table1, format_table2, format_table3, output
+    from ..reports import format_beyond_paper, format_beyond_suite, format_table1, format_table2, format_table3, format_true_accuracy, output
     from ..reports.demo import run_demo
     from ..reports.figures import write_figures
     from ..reports.json_layout import demo_json, write_json
@@ -71,6 +71,8 @@ def run(args) -> int:
     print(format_beyond_paper(beyond["paper_paths"]))
     print()
     print(format_beyond_suite(beyond["test_paths"]))
+    print()
+    print(format_true_accuracy(demo.true_accuracy.table()))
     print(f"\nruntime {runtime_s:.1f} s; wrote {json_path}, {report} and {len(figures)} figures to {out}/")
     return 0
 

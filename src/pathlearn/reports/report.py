@@ -8,7 +8,7 @@ from . import experiments as ex
 from .figures import FIGURES
 from .paper import PAPER
 from .results import DemoResult, Diagnosis, ForceTerms
-from .tables import format_beyond_paper, format_beyond_suite, format_table1, format_table2, format_table3
+from .tables import format_beyond_paper, format_beyond_suite, format_table1, format_table2, format_table3, format_true_accuracy
 
 #: File name of the report in the output folder.
 REPORT = "report.md"
@@ -104,11 +104,6 @@ def _true_accuracy(demo: DemoResult) -> list[str]:
     truth = demo.true_accuracy.table()
     t1, tracker = truth["table1"], truth["tracker"]
     learned, encoder = t1["tracker_learned"], t1["encoder_learned"]
-    rows = [f"{'path':<52} {'mm/s':>5} {'eq. (4), encoders':>18} {'ours, tracker':>14} {'(its encoders)':>15}"]
-    rows += [
-        f"{r['path']:<52} {r['speed_mm_s']:>5} {r['encoder_trained_true_mm']:>18.3f} {r['tracker_trained_true_mm']:>14.3f} {r['tracker_trained_encoders_mm']:>15.3f}"
-        for r in truth["table2"]
-    ]
     return [
         "## True accuracy: learning from a laser tracker",
         "",
@@ -128,10 +123,11 @@ def _true_accuracy(demo: DemoResult) -> list[str]:
         f"- The training path ({truth['training']['path']}) learned from the tracker: {truth['training']['true_mm'][0]:.3f} -> "
         f"{truth['training']['true_mm'][demo.true_accuracy.training.learned.best_iteration]:.3f} mm true (its best run). Ours with its static term (the gears' deflection under gravity as a "
         'function of the planned pose, `Feedforward(static="auto")`) is fitted to it; then the tracker is removed and '
-        "Table 2's paths run with the feedforward alone:",
+        "Table 2's paths run with the feedforward alone (the paper's feedforward, eq. 4 trained on encoder-learned commands, "
+        "beside):",
         "",
         "```",
-        *rows,
+        format_true_accuracy(truth),
         "```",
         "",
         f"![True accuracy]({FIGURES['true_accuracy']})",

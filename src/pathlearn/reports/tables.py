@@ -100,3 +100,29 @@ def format_beyond_suite(rows: list[dict]) -> str:
         cells = "".join(f"{r[k]:>10.4f} ({r['without_mm'] / r[k]:5.0f}x)" for k in ("eq4_mm", "ours_mm"))
         lines.append(f"{r['path']:<{path_w}} {r['speed_mm_s']:>4} mm/s {r['payload_kg']:>4g} {r['without_mm']:>9.3f}{cells}")
     return "\n".join(lines)
+
+
+def format_true_accuracy(table: dict) -> str:
+    """True accuracy (:meth:`TrueAccuracy.table <pathlearn.reports.results.TrueAccuracy.table>`):
+    TRUE mean Cartesian pose errors [mm] of Table 1's learned commands from the encoders and from
+    the tracker, and of Table 2's paths with the paper's feedforward (eq. 4, encoder-trained) and
+    with ours trained on the tracker-learned training path, the tracker removed; the encoders'
+    figure of each tracker-learned run in parentheses."""
+    t1 = table["table1"]
+    enc, trk = t1["encoder_learned"], t1["tracker_learned"]
+    rows = table["table2"]
+    path_w = max([len(r["path"]) for r in rows] + [len(t1["path"]), 4])
+    lines = [
+        "True accuracy. TRUE Cartesian pose error [mm] (link side), learned from the encoders and from a laser tracker (its encoders)",
+        f"{'':<8} {'path':<{path_w}} {'speed':>9} {'encoder-learned':>16} {'tracker-learned':>20}",
+        f"{'Table 1':<8} {t1['path']:<{path_w}} {t1['speed_mm_s']:>4} mm/s {enc['true_mm']:>16.3f} {trk['true_mm']:>10.3f} ({trk['encoders_mm']:>7.3f})",
+    ]
+    previous = None
+    for i, r in enumerate(rows):
+        name = r["path"] if r["path"] != previous else ""
+        previous = r["path"]
+        lines.append(
+            f"{'Table 2' if i == 0 else '':<8} {name:<{path_w}} {r['speed_mm_s']:>4} mm/s {r['encoder_trained_true_mm']:>16.3f} "
+            f"{r['tracker_trained_true_mm']:>10.3f} ({r['tracker_trained_encoders_mm']:>7.3f})"
+        )
+    return "\n".join(lines)
