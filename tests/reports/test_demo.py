@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import pathlearn as pl
-from pathlearn.reports import PAPER, format_beyond_paper, format_beyond_suite, format_table1, format_table2, format_table3
+from pathlearn.reports import PAPER, format_beyond_paper, format_beyond_suite, format_table1, format_table2, format_table3, format_true_accuracy
 from pathlearn.reports.figures import FIGURES
 from pathlearn.reports.generalization import SUITE
 from pathlearn.reports.json_layout import demo_json
@@ -149,3 +149,29 @@ def test_beyond_the_paper_in_the_report_and_printed_after_table3(quick_demo):
     printed, r = quick_demo.printed, quick_demo.json
     order = [printed.index(t) for t in (format_table1(r["table1"]), format_table2(r["table2"]), format_table3(r["table3"]), *tables)]
     assert order == sorted(order)
+
+
+def test_true_accuracy_learns_the_true_error_from_the_tracker(quick_demo):
+    """The tracker-learned commands of Table 1's circle are truly accurate where the encoder-learned
+    ones are off by the gears' sag; the feedforward trained on the tracker-learned training path,
+    without the tracker, takes every Table 2 row far below the paper's feedforward in true error."""
+    truth = quick_demo.json["true_accuracy"]
+    t1 = truth["table1"]
+    assert t1["encoder_learned"]["true_mm"] > 0.9 and t1["tracker_learned"]["true_mm"] < 0.1
+    assert t1["tracker_learned"]["encoders_mm"] > 0.9  # the encoders read the deflection compensated
+    assert abs(t1["tracker_learned"]["clock_offset_s"] - truth["tracker"]["clock_offset"]) < 5e-4
+    for row in truth["table2"]:
+        assert row["tracker_trained_true_mm"] < row["encoder_trained_true_mm"] / 3, row
+    demo = quick_demo.result.true_accuracy
+    assert demo.feedforward.static_ == "gravity" and demo.circle.learned.sensed
+
+
+def test_true_accuracy_in_the_report_and_printed_last(quick_demo):
+    out, truth = quick_demo.out, quick_demo.json["true_accuracy"]
+    report = (out / "report.md").read_text()
+    section = report[report.index("## True accuracy") : report.index("## Where we fall short")]
+    table = format_true_accuracy(truth)
+    assert table in section and f"({FIGURES['true_accuracy']})" in section
+    assert (out / FIGURES["true_accuracy"]).stat().st_size > 10_000
+    printed = quick_demo.printed
+    assert printed.index(table) > printed.index(format_beyond_suite(quick_demo.json["beyond_the_paper"]["test_paths"]))
