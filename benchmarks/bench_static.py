@@ -1,34 +1,34 @@
 """The feedforward's static term (gravity through elastic gears) on Table 2's paths, in TRUE
 (link-side) errors: prints, asserts nothing.
 
-    PYTHONPATH=src python benchmarks/bench_static.py [--seed 0] [--iterations 20] [--q-cutoff none,8]
-                                                     [--prior-std 2e-4] [--validation]
+    PYTHONPATH=src python benchmarks/bench_static.py [--seed 0] [--iterations 20] [--prior-std 7e-5]
+                                                     [--no-ideal] [--validation]
 
 Issue 12's goal: a feedforward trained on one path learned from an external sensor, the sensor
-removed, gives every Table 2 path a true mean pose error <= 0.2 mm. No tracker exists yet, so
-the sensor here is the simulator's true link positions: :class:`TrueJoints` wraps the simulated
-r3 and returns ``measured = run.true``, so ``pl.learn_path`` learns the commands that make the
-LINKS follow the path (an ideal sensor: no noise, no latency, every joint). As the demo
+removed, gives every Table 2 path a true mean pose error <= 0.2 mm. As the demo
 (``pathlearn.reports.demo``): the joint models are identified at 16 ms from the encoders of
 ``pl.training_motion``; the training path is Table 2's first (horizontal + vertical circles,
-gripper upside, 500 mm/s), learned for ``--iterations``, once for each ``--q-cutoff`` (Hz, the
-zero-phase Q-filter of ``learn_path``; ``none``: without, the default; without it the learning
-chases the gears' 16-41 Hz modes, which the speed limits then hold back). Fitted to it:
-
-- ``eq. (4)``: ``pl.Feedforward(n_w=7)``, the paper's, as the demo fits it;
-- ``ours``: ``pl.Feedforward(n_w=7, prior="model", n_r=11)`` with ``prior_runs=`` the
-  identification run (``demo.fit_ours``);
-- each with ``static="gravity"`` (``fit(..., kinematics=robot.kinematics)``) and each
-  ``--prior-std`` (``static_prior_std``, rad).
+gripper upside, 500 mm/s), learned for ``--iterations`` with the simulated laser tracker
+(``pl.sim.LaserTracker(kin, seed=1, clock_offset=0.37)``: 1 kHz, 15 um noise, a clock the
+learning aligns) and, unless ``--no-ideal``, with an ideal sensor (:class:`TrueJoints`: the
+simulator's true link positions as ``measured``; no noise, no clock, every joint). Fitted to
+each: ``ours``, ``pl.Feedforward(n_w=7, prior="model", n_r=11)`` with ``prior_runs=`` the
+identification run (``demo.fit_ours``), without a static term and with ``static="gravity"`` (each
+joint's 24 coefficients on the gravity regressor) at each ``--prior-std`` (``static_prior_std``,
+rad). A variant with one set of link parameters shared by the joints and one compliance per joint
+(fitted by alternating least squares) was tried: it recovers the stiffness ratios from clean
+static data, but on the tracker-learned commands it was worse on the validation paths (mean 0.140
+against 0.118 mm at 7e-5: the dynamic deflection left in the learned commands follows the same
+phase as the gravity regressor on one path) and was not kept.
 
 Each is applied to Table 2's ten paths (commands brought inside the limits as the demo does) and
 executed on the plain robot; the figure is ``pl.metrics.path_errors(kin, q_des, run.true)
-.pose.mean()`` in mm. For reference: the same two filters fitted to ENCODER-learned commands (the
-demo's, Table 2 today); the encoder-side errors of the runs with the static term (expected near
-the gears' deflection, about 1 mm: the encoders read what the gears bend); and the static term
-alone, held at each path's first pose. ``--validation``: how ``static_prior_std``'s default was
-chosen: the static filters at several values on the validation paths of
-``pathlearn.reports.generalization`` (15 kg; Table 2 was not looked at).
+.pose.mean()`` in mm. For reference: ours fitted to ENCODER-learned commands (Table 2 today);
+the encoder-side errors of the runs with the static term (expected near the gears' deflection,
+about 1 mm: the encoders read what the gears bend); and the static term alone, held at each
+path's first pose. ``--validation``: how ``static_prior_std``'s default was chosen: the static
+term at several values on the validation paths of ``pathlearn.reports.generalization`` (15 kg;
+Table 2 was not looked at).
 """
 
 from __future__ import annotations
@@ -45,7 +45,11 @@ from pathlearn.reports import experiments as ex
 from pathlearn.reports.generalization import SUITE, TRAIN_PAYLOAD, joints_of, robot_for
 
 #: rad, the values of static_prior_std --validation compares.
-VALIDATION_STDS = (1e-4, 2e-4, 3e-4, 5e-4)
+VALIDATION_STDS = (3e-5, 5e-5, 7e-5, 1e-4, 2e-4, 3e-4)
+#: The static terms compared (column labels).
+KINDS = {"gravity": "static"}
+#: The issue's tracker: 1 kHz, 15 um noise, its clock 0.37 s off (the learning aligns it).
+TRACKER = {"seed": 1, "clock_offset": 0.37}
 
 
 class TrueJoints:
@@ -93,11 +97,10 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--iterations", type=int, default=20)
-    parser.add_argument("--q-cutoff", default="none,8", help="comma-separated Q-filter cut-offs of the true learning, Hz, or none")
-    parser.add_argument("--prior-std", default="2e-4", help="comma-separated static_prior_std values, rad")
+    parser.add_argument("--prior-std", default="7e-5", help="comma-separated static_prior_std values, rad")
+    parser.add_argument("--no-ideal", action="store_true", help="skip the learning from the ideal sensor (the true joints)")
     parser.add_argument("--validation", action="store_true", help="also the validation paths that chose static_prior_std")
     args = parser.parse_args(argv)
-    cutoffs = [None if x.strip() == "none" else float(x) for x in args.q_cutoff.split(",")]
     stds = [float(x) for x in args.prior_std.split(",")]
     t0 = time.perf_counter()
     robot = pl.sim.ManutecR3(seed=args.seed)
@@ -114,35 +117,30 @@ def main(argv=None) -> int:
     print(
         f"  learned from the encoders: true {pose(q_train, encoder.learned.best_run.true):.3f} mm, encoders {pose(q_train, encoder.learned.best_run.measured):.3f} mm"
     )
-    learned = {}
-    for qc in cutoffs:
-        result = pl.learn_path(TrueJoints(robot), q_train, model, iterations=args.iterations, q_cutoff=qc, progress=False)
-        learned[qc] = result
+    sensors = {"tracker": pl.sim.LaserTracker(kin, **TRACKER)}
+    learned = {"tracker": pl.learn_path(robot, q_train, model, iterations=args.iterations, sensor=sensors["tracker"], progress=False)}
+    if not args.no_ideal:
+        learned["ideal"] = pl.learn_path(TrueJoints(robot), q_train, model, iterations=args.iterations, progress=False)
+    for tag, result in learned.items():
         best = result.best_run
         print(
-            f"  learned from the true positions, q_cutoff {qc}: true {pose(q_train, best.true):.3f} mm (first run {pose(q_train, result.runs[0].true):.3f} mm, "
-            f"best iteration {result.best_iteration}), encoders {pose(q_train, best.measured):.3f} mm"
+            f"  learned from the {tag}: true {pose(q_train, best.true):.3f} mm (first run {pose(q_train, result.runs[0].true):.3f} mm), encoders {pose(q_train, best.measured):.3f} mm"
         )
 
-    def fit(commands, label, static=False, std=None):
-        extra = dict(static="gravity", static_prior_std=std) if static else {}
-        kw = dict(kinematics=kin) if static else {}
-        if label == "eq. (4)":
-            return pl.Feedforward(n_w=demo.N_W, **extra).fit(q_train, commands, model=model, **kw)
-        return pl.Feedforward(n_w=demo.N_W, prior="model", n_r=demo.N_R, **extra).fit(q_train, commands, model=model, prior_runs=identification, **kw)
+    def fit(commands, kind="none", std=7e-5):
+        ff = pl.Feedforward(n_w=demo.N_W, prior="model", n_r=demo.N_R, static=kind, static_prior_std=std)
+        return ff.fit(q_train, commands, model=model, prior_runs=identification, **({} if kind == "none" else {"kinematics": kin}))
 
     columns: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     statics = {}
-    for label in ("eq. (4)", "ours"):
-        columns[f"{label}, encoder-learned"] = errors(robot, fit(encoder.learned.commands, label), paths)
-    for qc, result in learned.items():
-        tag = "true-learned" + ("" if qc is None else f", q_cutoff {qc:g} Hz")
-        for label in ("eq. (4)", "ours"):
-            columns[f"{label}, {tag}"] = errors(robot, fit(result.commands, label), paths)
+    columns["ours, encoder-learned"] = errors(robot, fit(encoder.learned.commands), paths)
+    for tag, result in learned.items():
+        commands = np.asarray(result.commands)
+        columns[f"ours, {tag}-learned"] = errors(robot, fit(commands), paths)
         for std in stds:
-            for label in ("eq. (4)", "ours"):
-                ff = fit(result.commands, label, True, std)
-                name = f"{label} + static {std:g}, {tag}"
+            for kind in KINDS:
+                ff = fit(commands, kind, std)
+                name = f"ours + {KINDS[kind]} {std:g}, {tag}-learned"
                 columns[name] = errors(robot, ff, paths)
                 statics[name] = ff
     print(f"  learning and Table 2's runs took {time.perf_counter() - t0:.0f} s")
@@ -179,14 +177,16 @@ def main(argv=None) -> int:
 
     if args.validation:
         print(f"\nchoosing static_prior_std: mean (worst) TRUE pose error, mm, on the suite's {TRAIN_PAYLOAD:g} kg validation paths")
-        for qc, result in learned.items():
-            for label in ("eq. (4)", "ours"):
-                plain = validation_errors(fit(result.commands, label), kin)
-                cells = [f"none {plain.mean():.3f} ({plain.max():.3f})"]
+        for tag, result in learned.items():
+            commands = np.asarray(result.commands)
+            plain = validation_errors(fit(commands), kin)
+            print(f"  {tag}-learned, ours without a static term: {plain.mean():.3f} ({plain.max():.3f})")
+            for kind in KINDS:
+                cells = []
                 for std in VALIDATION_STDS:
-                    e = validation_errors(fit(result.commands, label, True, std), kin)
+                    e = validation_errors(fit(commands, kind, std), kin)
                     cells.append(f"{std:g}: {e.mean():.3f} ({e.max():.3f})")
-                print(f"  q_cutoff {qc}, {label:<8} " + "  ".join(cells))
+                print(f"  {tag}-learned, ours + {KINDS[kind]:<10} " + "  ".join(cells))
     print(f"\ntotal {time.perf_counter() - t0:.0f} s")
     return 0
 

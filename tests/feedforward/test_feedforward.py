@@ -159,7 +159,7 @@ def test_estimator_contract():
         "reversal_prior_std": 1e-3,
         "reversal": "transient",
         "static": "auto",
-        "static_prior_std": 2e-4,
+        "static_prior_std": 7e-5,
     }  # __init__ stores hyper-parameters only
     for call in (lambda: ff.apply(np.zeros((5, 1))), ff.stream, lambda: ff.save("x")):
         with pytest.raises(pl.NotFittedError, match="not fitted yet"):

@@ -576,10 +576,12 @@ class Feedforward:
         origins), and each scaled coefficient, in radians, has this standard deviation; so does
         the offset ``b_j``. One path determines only some combinations of the 24 link
         parameters, and only as well as the learned commands are free of what eq. (4) does not
-        model: the prior keeps the rest near zero. The default 2e-4 rad was chosen (with ``l``)
-        on the validation paths of :mod:`pathlearn.reports.generalization`, by
-        ``benchmarks/bench_static.py``; it is not weak (the simulated r3's coefficients are of
-        order 1e-3 on this scale), but many combinations share the deflection between them.
+        model: the prior keeps the rest near zero. The default 7e-5 rad was chosen (with ``l``)
+        on the validation paths of :mod:`pathlearn.reports.generalization` with the training
+        path learned from the simulated laser tracker, by ``benchmarks/bench_static.py
+        --validation`` (mean true error 0.118 mm there; 0.138 at 5e-5, 0.124 at 1e-4, 0.184 at
+        2e-4); it is not weak (the simulated r3's coefficients are of order 1e-3 on this
+        scale), but many combinations share the deflection between them.
 
     Attributes (after :meth:`fit`)
     ------------------------------
@@ -614,7 +616,7 @@ class Feedforward:
         reversal_prior_std: float = 1e-3,
         reversal: str = "transient",
         static: str | None = "auto",
-        static_prior_std: float = 2e-4,
+        static_prior_std: float = 7e-5,
     ):
         self.n_w = n_w
         self.n_f = n_f
@@ -650,7 +652,7 @@ class Feedforward:
         r_0=None,
         kinematics: Kinematics | None = None,
         gravity=GRAVITY,
-        static_prior_std: float = 2e-4,
+        static_prior_std: float = 7e-5,
     ) -> Feedforward:
         """A fitted filter from known coefficients (e.g. ported from elsewhere or written by hand).
 
@@ -1137,6 +1139,6 @@ class Feedforward:
                 reversal_prior_std=meta.get("reversal_prior_std", 1e-3),
                 reversal=meta.get("reversal", "level"),  # round 1's version-3 files: free taps
                 kinematics=kinematics,
-                static_prior_std=meta.get("static_prior_std", 2e-4),
+                static_prior_std=meta.get("static_prior_std", 7e-5),
                 **extra,
             )
