@@ -15,7 +15,7 @@ from .interfaces import JointLimits, PositionControlledRobot, Run, TcpMeasuremen
 
 __version__ = "0.1.0"
 
-_SUBMODULES = {"sim", "paths", "metrics", "kinematics", "reports", "contact", "identification", "learning", "feedforward", "robots", "io", "sensing"}
+_SUBMODULES = {"sim", "paths", "metrics", "kinematics", "reports", "contact", "identification", "learning", "feedforward", "robots", "io", "sensing", "study"}
 _LAZY = {
     "training_motion": "identification",
     "identify": "identification",

@@ -108,6 +108,17 @@ def plot_generalization(rows: list[dict], *, ax=None, title=None):
     return _finish(ax, "", "mean cartesian pose error [mm]", title or "Paths never trained on: without, eq. (4) and ours", grid=None)
 
 
+def plot_error_vs_speed(curves: dict, *, ax=None, title=None, ylabel="mean cartesian pose error [mm]"):
+    """A study's errors against speed: ``curves`` maps a label (a method, "without") to
+    ``(speeds_mm_s, errors_mm)``, two equal-length sequences; drawn as lines with markers on a
+    log axis (a missing value, NaN, leaves a gap)."""
+    ax = _axes(ax)
+    for label, (speeds, values) in curves.items():
+        ax.plot(np.asarray(speeds, dtype=float), np.asarray(values, dtype=float), "o-", ms=4, lw=1.2, label=label)
+    ax.set_yscale("log")
+    return _finish(ax, "speed [mm/s]", ylabel, title or "Error against speed")
+
+
 def plot_figure7(angle, curves: dict, *, ax=None, title=None):
     """Figure 7: ``|sensed - measured radial position|`` [mm] along the contour angle [rad] for
     each labelled ``(M,)`` curve."""
