@@ -59,31 +59,31 @@ __all__ = [
 
 #: The columns of a row that say which job it is (the axes), and their pandas dtypes.
 AXES = {
-    "key": "str",
-    "method": "str",
+    "key": "string",
+    "method": "string",
     "payload_kg": "float64",
     "dt_s": "float64",
     "seed": "Int64",
-    "path": "str",
-    "shape": "str",
+    "path": "string",
+    "shape": "string",
     "size_m": "float64",
-    "region": "str",
-    "plane": "str",
-    "orientation": "str",
+    "region": "string",
+    "plane": "string",
+    "orientation": "string",
     "speed_m_s": "float64",
-    "training": "str",
+    "training": "string",
 }
 #: Columns after the figures: how the commands came about, how long it took, what failed.
 TAIL = {
     "iterations": "Int64",
     "best_iteration": "Int64",
-    "stop_reason": "str",
+    "stop_reason": "string",
     "limited": "Int64",
     "n_samples": "Int64",
     "wall_s": "float64",
     "identify_wall_s": "float64",
     "train_wall_s": "float64",
-    "error": "str",
+    "error": "string",
 }
 #: Columns that measure time, not the robot: they differ between runs of the same job.
 WALL_COLUMNS = ("wall_s", "identify_wall_s", "train_wall_s")

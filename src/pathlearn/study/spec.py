@@ -64,13 +64,15 @@ METHODS = ("eq4", "ours", "learn")
 #: The shapes of ``[[paths]]``; ``[training]`` may also be ``"paper"``.
 SHAPES = ("circle", "rectangle", "line")
 #: Named workspace regions of the r3: centre (m) and the tool orientation there. ``centre`` is
-#: Table 1's circle centre; the others are places of the suite (``reports.generalization``).
+#: Table 1's circle centre; the others are near places of the suite (``reports.generalization``).
+#: Each takes a circle of 150 mm radius, a 300 mm rectangle and a 400 mm line in every plane at
+#: 100-500 mm/s within the r3's limits (larger ones may not fit: such a job records the error).
 REGIONS: dict[str, tuple[tuple[float, float, float], str]] = {
     "centre": ((0.8, 0.0, 0.8), "downside"),
     "front": ((1.0, 0.0, 0.9), "downside"),
     "left": ((0.6, 0.5, 0.9), "downside"),
     "right": ((0.75, -0.45, 0.75), "downside"),
-    "low": ((0.8, -0.2, 0.6), "downside"),
+    "low": ((1.0, 0.0, 0.6), "downside"),
     "high": ((1.0, 0.0, 1.7), "upside"),
 }
 PLANES = ("horizontal", "vertical", "xz")
