@@ -111,10 +111,11 @@ def plot_generalization(rows: list[dict], *, ax=None, title=None):
 def plot_error_vs_speed(curves: dict, *, ax=None, title=None, ylabel="mean cartesian pose error [mm]"):
     """A study's errors against speed: ``curves`` maps a label (a method, "without") to
     ``(speeds_mm_s, errors_mm)``, two equal-length sequences; drawn as lines with markers on a
-    log axis (a missing value, NaN, leaves a gap)."""
+    log axis (a missing value, NaN, leaves a gap), a label starting with "without" dashed grey."""
     ax = _axes(ax)
     for label, (speeds, values) in curves.items():
-        ax.plot(np.asarray(speeds, dtype=float), np.asarray(values, dtype=float), "o-", ms=4, lw=1.2, label=label)
+        style = {"color": "0.4", "ls": "--"} if label.startswith("without") else {}
+        ax.plot(np.asarray(speeds, dtype=float), np.asarray(values, dtype=float), marker="o", ms=4, lw=1.2, label=label, **style)
     ax.set_yscale("log")
     return _finish(ax, "speed [mm/s]", ylabel, title or "Error against speed")
 

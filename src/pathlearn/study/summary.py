@@ -23,7 +23,7 @@ MAX_FAILED = 50
 
 def _metric(table) -> str:
     """The metric the summary shows: pose if measured, else the first one measured."""
-    measured = [c.split("_")[1] for c in table.columns if c.startswith("without_")]
+    measured = [c.split("_")[2] for c in table.columns if c.startswith("without_")]
     return "pose" if "pose" in measured else measured[0]
 
 
@@ -98,8 +98,14 @@ def write_summary(table, out, *, study: Study | None = None, ran: int | None = N
             counts += f" in {elapsed_s:.1f} s" + (f" on {where}" if where else "")
         counts += f", {found} found from an earlier run"
     lines += [f"{counts}; {len(failed)} failed. Every row is in `results.parquet` (one row per job).", ""]
-    busy = table["wall_s"].sum()
-    lines += [f"Wall time of the jobs themselves: {busy:.1f} s in total (identification and training once per robot, not counted in it).", ""]
+    robot = ["payload_kg", "dt_s", "seed"]
+    identify_s = table.drop_duplicates(robot)["identify_wall_s"].sum()
+    train_s = table[table["method"] != "learn"].drop_duplicates(robot)["train_wall_s"].sum()
+    lines += [
+        f"Wall time, summed over the workers: {table['wall_s'].sum():.1f} s in the jobs, {identify_s:.1f} s identifying and "
+        f"{train_s:.1f} s training (once per robot).",
+        "",
+    ]
     if study is not None:
         lines += _markdown_table(["axis", "values"], [[k, v] for k, v in study.describe().items()]) + [""]
     figures = []
