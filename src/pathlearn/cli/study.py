@@ -55,6 +55,8 @@ def run(args) -> int:
 
     if args.workers is not None and args.scheduler is not None:
         raise ValueError("--workers: not with --scheduler (the scheduler's cluster has its own workers)")
+    if not args.timeout > 0:
+        raise ValueError(f"--timeout: expected a number of seconds > 0, got {args.timeout:g}")
     try:
         spec = study.read_spec(args.spec)
     except FileNotFoundError:
@@ -68,7 +70,7 @@ def run(args) -> int:
         raise ValueError(str(exc)) from None
     with ExitStack() as stack:
         try:
-            client = stack.enter_context(study.connect(workers=args.workers, scheduler=args.scheduler))
+            client = stack.enter_context(study.connect(workers=args.workers, scheduler=args.scheduler, timeout=args.timeout))
         except ValueError as exc:  # "scheduler: cannot connect ...": told as the flag
             raise ValueError(f"--{exc}") from None
         table = study.run(spec, client, out=out, progress=not args.no_progress)
@@ -98,6 +100,7 @@ def add(sub, formatter) -> None:
     parser.add_argument("--out", default="pathlearn-study", help="results folder (default ./pathlearn-study/); a study run again into it resumes")
     parser.add_argument("--scheduler", default=None, help="address of a running Dask scheduler, e.g. tcp://host:8786 (default: a local cluster)")
     parser.add_argument("--workers", type=_workers, default=None, help="worker processes of the local cluster (default one per core)")
+    parser.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for the --scheduler to answer (default 10)")
     parser.add_argument("--force", action="store_true", help="write into an --out folder that holds files no study wrote")
     parser.add_argument("--no-progress", action="store_true", help="do not print progress")
     parser.set_defaults(run=run)

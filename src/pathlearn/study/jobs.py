@@ -327,12 +327,17 @@ WARM_UP_JOB = {
 }
 
 
+_warm = False
+
+
 def warm_up() -> float:
     """Compile, or load from numba's cache, every kernel a job uses, in this process (a worker's
-    first job then measures the work, not the compiler); returns the seconds it took."""
+    first job then measures the work, not the compiler), once; returns the seconds it took."""
+    global _warm
     start = time.perf_counter()
-    job = dict(WARM_UP_JOB, training=WARM_UP_JOB["path"])
-    run_job(job)
+    if not _warm:
+        run_job(dict(WARM_UP_JOB, training=WARM_UP_JOB["path"]))
+        _warm = True
     return time.perf_counter() - start
 
 
