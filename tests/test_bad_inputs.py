@@ -178,6 +178,9 @@ def write_cli_files(folder: Path) -> None:
     (folder / "fast.toml").write_text(sim.format(0.004))
     (folder / "bad.toml").write_text(sim.format(-1))
     (folder / "huge_dt.toml").write_text(sim.format(1e308))
+    study = '[robot]\npayload = {}\n[[paths]]\nshape = "circle"\nsize = 0.1\nspeed = 0.2\n'
+    (folder / "study.toml").write_text(study.format(15))
+    (folder / "bad_study.toml").write_text(study.format("[5, -1]"))
     r3_limits = pl.sim.ManutecR3().limits
     rsi_limits = "".join(f"{key} = {getattr(r3_limits, key).tolist()}\n" for key in ("position_min", "position_max", "speed", "acceleration"))
     (folder / "huge_dt_rsi.toml").write_text(f'[robot]\nname = "kr"\njoints = 6\ndt = 1e308\nunits = "rad"\n[limits]\n{rsi_limits}[connection]\nkind = "rsi"\n')
@@ -606,6 +609,16 @@ CASES = [
         "translational_stiffness: expected a finite number > 0",
     ),
     ("evaluate none", lambda: call(pl.contact.evaluate_tracking, [], kin(), contact()), ValueError, "runs: expected at least one Run, got none"),
+    # ------------------------------------------------------------ studies
+    (
+        "study spec payload",
+        lambda: call(pl.study.read_spec, {"robot": {"payload": -1}, "paths": [{"shape": "circle", "size": 0.1, "speed": 0.2}]}),
+        pl.FormatError,
+        r"spec: \[robot\]\.payload: expected a number >= 0 kg, got -1",
+    ),
+    ("study spec no paths", lambda: call(pl.study.read_spec, {"robot": {"payload": 5}}), pl.FormatError, r"spec: \[\[paths\]\]: missing"),
+    ("study run spec type", lambda: call(pl.study.run, 3), TypeError, "spec: expected a study file"),
+    ("study run spec file", lambda: call(pl.study.run, f("bad_study.toml")), pl.FormatError, r"bad_study\.toml: \[robot\]\.payload: .* got -1 \(item 2\)"),
     # ------------------------------------------------------------ command line
     ("cli circle speed", lambda: cli("circle", "--speed", "-1"), CliError, "speed: expected a finite number > 0"),
     ("cli circle speed text", lambda: cli("circle", "--speed", "fast"), CliError, "--speed: invalid float value: 'fast'"),
@@ -615,6 +628,20 @@ CASES = [
     ("cli demo json under a file", lambda: cli("demo", "--json", f("afile/r.json")), CliError, "--json: .*afile is a file, not a folder"),
     ("cli unknown verb", lambda: cli("dance"), CliError, "invalid choice: 'dance'"),
     # ------------------------------------------------------------ command line: the verbs that read files
+    ("cli study missing", lambda: cli("study", f("none.toml"), "--out", f("st")), CliError, "none.toml: no such file"),
+    (
+        "cli study bad",
+        lambda: cli("study", f("bad_study.toml"), "--out", f("st")),
+        CliError,
+        named("bad_study.toml") + r"\[robot\]\.payload: expected a number >= 0 kg",
+    ),
+    (
+        "cli study out not a study's",
+        lambda: cli("study", f("study.toml"), "--out", f("")),
+        CliError,
+        "--out: .* holds .*, not written by pathlearn study; use --force",
+    ),
+    ("cli study workers", lambda: cli("study", f("study.toml"), "--workers", "0"), CliError, "--workers: expected a number of worker processes >= 1, got '0'"),
     ("cli excitation robot missing", lambda: cli("excitation", "--robot", f("none.toml"), "-o", f("m.csv")), CliError, "--robot: no such file: .*none.toml"),
     (
         "cli excitation robot bad",
@@ -1145,4 +1172,4 @@ def test_the_sweep_covers_every_public_entry_point():
     assert len(CASES) >= 80
     assert len({i for i, *_ in CASES}) == len(CASES)
     verbs = {i.split()[1] for i, *_ in CASES if i.startswith("cli ")}
-    assert verbs >= {"excitation", "execute", "identify", "learn", "fit", "apply", "evaluate"}  # every verb that reads files
+    assert verbs >= {"excitation", "execute", "identify", "learn", "fit", "apply", "evaluate", "study"}  # every verb that reads files

@@ -30,13 +30,15 @@ def _metric(table) -> str:
 def cell_means(table, source: str, metric: str = "pose"):
     """Per (method, payload, speed) cell the number of jobs that succeeded and the means of their
     error with the method and without learning (mm), over every other axis (paths, seeds, periods);
-    a DataFrame with columns ``method, payload_kg, speed_m_s, jobs, with_mm, without_mm, gain``."""
+    a DataFrame with columns ``method, payload_kg, speed_m_s, jobs, with_mm, without_mm, gain``,
+    the methods in the table's order."""
     ok = table[table["error"].isna()]
     column, without = f"{source}_{metric}_mm", f"without_{source}_{metric}_mm"
     cells = ok.groupby(["method", "payload_kg", "speed_m_s"], sort=True).agg(jobs=(column, "size"), with_mm=(column, "mean"), without_mm=(without, "mean"))
     cells = cells.reset_index()
     cells["gain"] = cells["without_mm"] / cells["with_mm"]
-    return cells
+    order = {m: i for i, m in enumerate(dict.fromkeys(table["method"]))}  # the study's order of methods
+    return cells.sort_values(["method", "payload_kg", "speed_m_s"], key=lambda c: c.map(order) if c.name == "method" else c, ignore_index=True)
 
 
 def _figure(table, source: str, metric: str, path: Path) -> Path:
