@@ -51,8 +51,9 @@ def run(spec, client=None, *, out=None, progress: bool = True, summary: bool = T
     -------
     pandas.DataFrame, one row per job of the study in the grid's order
     (:attr:`~.spec.Study.jobs`), the columns of :func:`~.jobs.row_columns`: the axes, the
-    figures, ``iterations``, wall times (s) and ``error`` (None for a job that succeeded). The
-    same study gives the same rows on any number of workers, the ``*wall_s`` columns aside.
+    figures, ``iterations``, wall times (s) and ``error`` (missing, ``<NA>``, for a job that
+    succeeded; its figures are missing for one that failed). The same study gives the same
+    rows on any number of workers, the ``*wall_s`` columns aside.
 
     Raises
     ------

@@ -332,21 +332,21 @@ def read_spec(spec) -> Study:
     """
     if isinstance(spec, Study):
         return spec
+    source: Path | None = None
     if isinstance(spec, (str, os.PathLike)):
-        source: Path | None = Path(spec)
-        assert source is not None
-        if not source.is_file():
-            raise FileNotFoundError(f"spec: {'a folder, not a file' if source.is_dir() else 'no such file'}: {str(source)!r}")
+        file = source = Path(spec)
+        if not file.is_file():
+            raise FileNotFoundError(f"spec: {'a folder, not a file' if file.is_dir() else 'no such file'}: {str(file)!r}")
         try:
-            with source.open("rb") as fh:
+            with file.open("rb") as fh:
                 data = tomllib.load(fh)
         except tomllib.TOMLDecodeError as exc:
-            raise FormatError(f"{source}: not a valid TOML file ({exc})") from None
+            raise FormatError(f"{file}: not a valid TOML file ({exc})") from None
         except UnicodeDecodeError:
-            raise FormatError(f"{source}: not a TOML file: not UTF-8 text") from None
-        reader = _Reader(str(source))
+            raise FormatError(f"{file}: not a TOML file: not UTF-8 text") from None
+        reader = _Reader(str(file))
     elif isinstance(spec, Mapping):
-        source, data = None, dict(spec)
+        data = dict(spec)
         reader = _Reader("spec")
     else:
         raise TypeError(f"spec: expected a study file (str or path) or the dict it holds, got {type(spec).__name__}")

@@ -22,7 +22,7 @@ from importlib import import_module
 from pathlib import Path
 from typing import Any
 
-__all__ = ["MARKER", "RESULTS", "ResultsFolder", "frame", "read_results", "require"]
+__all__ = ["MARKER", "RESULTS", "ResultsFolder", "dtypes", "frame", "read_results", "require"]
 
 #: The file that marks a folder as a study's results folder.
 MARKER = ".pathlearn-study"
@@ -80,7 +80,7 @@ class ResultsFolder:
         failed = row["error"] is not None
         path = self.jobs / f"{key}{'.failed' if failed else ''}.parquet"
         tmp = self.jobs / f".{key}.{os.getpid()}.tmp"
-        frame([row], self.columns).to_parquet(tmp, index=False)
+        frame([row], self.columns).to_parquet(tmp, index=False, store_schema=False)  # 6 kB, not 25 kB: the dtypes are known
         os.replace(tmp, path)
         if not failed:
             (self.jobs / f"{key}.failed.parquet").unlink(missing_ok=True)
@@ -114,7 +114,16 @@ def read_results(out):
     files = sorted((out / "jobs").glob("*.parquet"))
     if not files:
         raise FileNotFoundError(f"out: no results in {out} (neither {RESULTS} nor jobs/*.parquet)")
-    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+    table = pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+    return table.astype(dtypes(table.columns))
+
+
+def dtypes(columns) -> dict[str, str]:
+    """The dtypes of a row's ``columns`` (:func:`~.jobs.row_columns`: the figures are float64)."""
+    from .jobs import AXES, TAIL
+
+    known = {**AXES, **TAIL}
+    return {c: known.get(c, "float64") for c in columns}
 
 
 def _plain(value):
