@@ -10,7 +10,9 @@ the study itself are timed apart; the study's time is the speed-up's. Every run'
 compared with the first one's (the wall-time columns aside): the same seeds give the same
 figures on any number of workers. CPU is the processor time the workers spent in the study
 (``time.process_time`` on each, summed); CPU/study is how many cores they had on average: about
-N when the machine's cores are theirs, less when other work shares them. Then what one job of each kind costs (the ``*wall_s``
+N when the machine's cores are theirs, less when other work shares them. Busy is the share of
+the study's time the workers spent computing tasks (Dask's task stream): below 100 % when the
+scheduling left a worker waiting. Then what one job of each kind costs (the ``*wall_s``
 columns), which is why a robot is trained once and not once per job. The load average before
 and after is printed: other work on the machine lowers the speed-up.
 """
@@ -23,6 +25,7 @@ import statistics
 import time
 
 import pandas as pd
+from distributed import get_task_stream
 
 import pathlearn as pl
 
@@ -48,10 +51,12 @@ def once(workers: int, spec: dict) -> tuple[dict, pd.DataFrame]:
         client.register_plugin(WarmUp(), name=WarmUp.name)  # what run() does first, timed apart here
         cpu_before = client.run(time.process_time)
         warmed = time.perf_counter()
-        table = pl.study.run(spec, client, progress=False)
+        with get_task_stream(client) as stream:
+            table = pl.study.run(spec, client, progress=False)
         done = time.perf_counter()
         cpu = sum(client.run(time.process_time).values()) - sum(cpu_before.values())
-    return {"start_s": started - start, "warm_up_s": warmed - started, "study_s": done - warmed, "cpu_s": cpu}, table
+    busy = sum(s["stop"] - s["start"] for task in stream.data for s in task["startstops"] if s["action"] == "compute")
+    return {"start_s": started - start, "warm_up_s": warmed - started, "study_s": done - warmed, "cpu_s": cpu, "busy": busy / (done - warmed) / workers}, table
 
 
 def main() -> None:
@@ -66,7 +71,7 @@ def main() -> None:
     print(f"study: {n_jobs} jobs (6 robots x 3 paths x 3 methods), {args.iterations} learning iterations; {os.cpu_count()} cores")
     print(f"load average before: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     print(
-        f"{'workers':>7} {'run':>3} {'start [s]':>10} {'warm-up [s]':>12} {'study [s]':>10} {'jobs/s':>7} {'CPU [s]':>8} {'CPU/study':>9}  rows as the first run's"
+        f"{'workers':>7} {'run':>3} {'start [s]':>10} {'warm-up [s]':>12} {'study [s]':>10} {'jobs/s':>7} {'CPU [s]':>8} {'CPU/study':>9} {'busy':>5}  rows as the first run's"
     )
     reference = None
     best: dict[int, float] = {}
@@ -84,7 +89,7 @@ def main() -> None:
             times.append(t["study_s"])
             print(
                 f"{n:>7} {r + 1:>3} {t['start_s']:>10.2f} {t['warm_up_s']:>12.2f} {t['study_s']:>10.2f} {n_jobs / t['study_s']:>7.2f} "
-                f"{t['cpu_s']:>8.2f} {t['cpu_s'] / t['study_s']:>9.2f}  {same}",
+                f"{t['cpu_s']:>8.2f} {t['cpu_s'] / t['study_s']:>9.2f} {t['busy']:>5.0%}  {same}",
                 flush=True,
             )
         best[n], median[n] = min(times), statistics.median(times)

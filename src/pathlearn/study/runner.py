@@ -192,6 +192,11 @@ def connect(*, workers: int | None = None, scheduler: str | None = None, timeout
         workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers: expected an integer >= 1, got {workers!r}")
-    with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    # every task goes to a worker as soon as it is ready, ordered there by PRIORITY: with the
+    # default root-task queuing the identification of the later robots waits behind the jobs
+    # of the first ones, and a worker idles at the end (bench_study.py: 13 % of its time)
+    with require("dask").config.set({"distributed.scheduler.worker-saturation": "inf"}):
+        cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    with cluster:
         with distributed.Client(cluster, set_as_default=False) as client:
             yield client
