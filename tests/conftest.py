@@ -1,9 +1,20 @@
+import signal
 import sys
 
 import numpy as np
 import pytest
 
 import pathlearn as pl
+
+
+@pytest.fixture(scope="session", autouse=True)
+def ctrl_c_raises():
+    """Ctrl-C as the tests send it (``_thread.interrupt_main``) raises KeyboardInterrupt only
+    under Python's SIGINT handler, which a suite started in the background of a non-interactive
+    shell lacks (SIGINT is ignored there): those tests would wait forever."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
 
 
 @pytest.fixture(scope="session")
