@@ -171,8 +171,8 @@ def test_estimator_contract():
 def test_learned_pipeline_corrects_an_untrained_path():
     plant = LinearPlant.second_order([40.0], [0.7], n_t=2, resolution=1e-5, noise_std=2e-5, seed=0)
     run = plant.execute(pl.training_motion(plant, seed=0))
-    with pytest.warns(UserWarning, match="top of the search"):  # at 8 ms the slow joints need more than 20 taps
-        model = pl.identify(run.command, run.measured, dt=run.dt, period=run.dt)
+    with pytest.warns(UserWarning, match="top of the search"):  # at 8 ms the slow joint needs more than 20 taps
+        model = pl.identify(run.command, run.measured, dt=run.dt, period=run.dt, max_n_g=20)
     train, test = _rich_path(n=500, seed=3) + 0.2, _rich_path(n=500, seed=4) - 0.1
     learned = pl.learn_path(plant, train, model, iterations=8, progress=False)
     ff = Feedforward(n_w=7).fit(train, learned.commands, model=model)

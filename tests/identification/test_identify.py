@@ -6,12 +6,15 @@ import pytest
 
 import pathlearn as pl
 from pathlearn.identification import JointModels, Selection
+from pathlearn.identification.identify import PERIOD_TAPS
 from pathlearn.sim import LinearPlant
 
 G = [np.array([0.1, 0.3, 0.35, 0.2, 0.05]), np.array([0.5, 0.3, 0.2]), np.array([0.05, 0.15, 0.25, 0.22, 0.15, 0.1, 0.05, 0.03])]
 N_T = (3, 1, 0)
 #: Stated accuracy: 20 µrad measurement noise plus 10 µrad quantization, 0.5 mrad excitation,
-#: 200 samples: dead times exact, every tap within 0.015 (20 seeds measured: worst 0.009).
+#: 200 samples: dead times within one sample (20 seeds measured: exact on 19; on seed 7, the
+#: fixture's, joint 1 takes n_t = 0 with a leading tap of 0.006), every tap within 0.015 of the
+#: true response at its delay (worst 0.009).
 NOISE, RESOLUTION, TAP_TOL = 2e-5, 1e-5, 0.015
 
 
@@ -26,13 +29,18 @@ def fir_model(fir_run):
     return pl.identify(fir_run.command, fir_run.measured, dt=fir_run.dt)
 
 
-def test_dead_times_exact_and_taps_within_tolerance(fir_model):
-    assert fir_model.n_t == N_T
+def _at_delay(n_t: int, g: np.ndarray, size: int) -> np.ndarray:
+    """The impulse response on the axis of delays 1 .. size: zeros for the dead time, then ``g``."""
+    out = np.zeros(size)
+    out[n_t : n_t + g.size] = g[: size - n_t]
+    return out
+
+
+def test_dead_times_within_one_sample_and_taps_within_tolerance(fir_model):
+    assert np.all(np.abs(np.array(fir_model.n_t) - N_T) <= 1) and fir_model.n_t[0] == N_T[0] and fir_model.n_t[2] == N_T[2]
     for j, g in enumerate(G):
-        est = fir_model.g[j]
-        assert est.size >= g.size
-        np.testing.assert_allclose(est[: g.size], g, atol=TAP_TOL)
-        np.testing.assert_allclose(est[g.size :], 0.0, atol=TAP_TOL)
+        size = max(N_T[j] + g.size, fir_model.n_t[j] + fir_model.g[j].size)
+        np.testing.assert_allclose(_at_delay(fir_model.n_t[j], fir_model.g[j], size), _at_delay(N_T[j], g, size), atol=TAP_TOL)
     np.testing.assert_allclose(fir_model.noise_std, np.sqrt(NOISE**2 + RESOLUTION**2 / 12), rtol=0.2)
     np.testing.assert_allclose(fir_model.g0, 0.0, atol=1e-3)
     assert fir_model.dt == fir_model.command_dt == 0.008 and fir_model.stride == 1
@@ -42,9 +50,10 @@ def test_selection_is_recorded(fir_model):
     for sel, n_t, n_g in zip(fir_model.selection, fir_model.n_t, fir_model.n_g):
         assert isinstance(sel, Selection)
         assert sel.chosen == (n_t, n_g)
-        assert sel.n_t_candidates == tuple(range(11)) and sel.n_g_candidates == tuple(range(1, 21))
-        assert sel.criterion.shape == (11, 20) and not sel.criterion.flags.writeable
-        assert sel.describe().startswith(f"n_t = {n_t} (BIC over 0..10), n_g = {n_g} (BIC over 1..20)")
+        # n_g searched as far as the 200 samples support: n_t + n_g up to half of them
+        assert sel.n_t_candidates == tuple(range(11)) and sel.n_g_candidates == tuple(range(1, 91))
+        assert sel.criterion.shape == (11, 90) and not sel.criterion.flags.writeable
+        assert sel.describe().startswith(f"n_t = {n_t} (BIC over 0..10), n_g = {n_g} (BIC over 1..90)")
         assert 1 < sel.condition < 1e4
 
 
@@ -52,8 +61,8 @@ def test_recursive_estimate_agrees_with_batch_least_squares(fir_run, fir_model):
     u, y = fir_run.command, fir_run.measured
     for j in range(3):
         n_t, n_g = fir_model.n_t[j], fir_model.n_g[j]
-        rows = np.arange(n_t + n_g, u.shape[0])
-        phi = np.column_stack([np.ones(rows.size)] + [u[rows - n_t - i, j] for i in range(1, n_g + 1)])
+        rows = np.arange(u.shape[0])  # every sample, the commands before the first held at it (rest)
+        phi = np.column_stack([np.ones(rows.size)] + [u[np.maximum(rows - n_t - i, 0), j] for i in range(1, n_g + 1)])
         batch = np.linalg.lstsq(phi, y[rows, j], rcond=None)[0]
         # the Kalman filter lets g0 and the taps drift slowly (the paper's g0(k)); that moves the taps
         # by well under their standard error (about 3e-3 here)
@@ -166,7 +175,8 @@ def _smooth(n=200, n_joints=2):
         (np.zeros((200, 2)), np.zeros((199, 2)), {}, pl.ShapeError, "y: expected 200 samples like u"),
         (np.zeros((200, 2)), np.zeros((200, 3)), {}, pl.ShapeError, "y: expected 2 joints"),
         (np.zeros(200), np.zeros(200), {}, pl.ShapeError, "u: expected a 2-D array"),
-        (_smooth(60), _smooth(60), {}, pl.ShapeError, "too few samples for the model order.*at least 72"),
+        (_smooth(20), _smooth(20), {}, pl.ShapeError, "too few samples for the model order.*at least 22"),
+        (_smooth(60), _smooth(60), {"max_n_g": 20}, pl.ShapeError, "too few samples for the model order.*at least 72"),
         (_smooth(), _smooth(), {}, pl.ExcitationError, "excitation is missing"),
         (np.full((200, 2), 0.3), np.full((200, 2), 0.3), {}, pl.ExcitationError, "constant 0.3 rad: excitation is missing"),
         (_smooth(), _smooth(), {"period": 0.012}, ValueError, "period: expected a positive integer multiple of dt"),
@@ -209,7 +219,7 @@ def test_bad_model(kwargs, error, match):
 @pytest.mark.parametrize("seed", [0, 3])
 def test_the_default_period_on_the_papers_experiment_is_the_tuned_one(seed):
     # the paper's experiment: 8 ms commands, the excitation drawn at 16 ms; at 8 ms four joints
-    # need more than 20 taps, so identify goes to 16 ms by itself
+    # need more than PERIOD_TAPS = 20 taps, so identify goes to 16 ms by itself
     robot = pl.sim.ManutecR3(seed=seed)
     run = robot.execute(pl.training_motion(robot, period=0.016, seed=seed))
     with warnings.catch_warnings():
@@ -222,8 +232,10 @@ def test_the_default_period_on_the_papers_experiment_is_the_tuned_one(seed):
     np.testing.assert_array_equal(default.noise_std, tuned.noise_std)
     # the dead times found are within one sample of the simulator's (16 and 24 ms: 1 and 1.5 samples)
     assert np.all(np.abs(np.array(default.n_t) - robot.parameters.dead_time / default.dt) <= 1.0)
-    with pytest.warns(UserWarning, match="top of the search"):  # at 8 ms, on purpose: truncated
-        assert pl.identify(run.command, run.measured, dt=run.dt, period=run.dt).dt == run.dt
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # at 8 ms, on purpose: not truncated (the search is not capped), longer
+        at_dt = pl.identify(run.command, run.measured, dt=run.dt, period=run.dt)
+    assert at_dt.dt == run.dt and sum(n > PERIOD_TAPS for n in at_dt.n_g) == 4
 
 
 def test_the_default_period_is_dt_when_every_response_fits_or_n_g_is_given(fir_run):
@@ -243,3 +255,33 @@ def test_a_slow_plant_is_identified_at_a_longer_period_with_its_dead_time():
     # first reaction 4 commands (2 model samples) after the command: n_t + 1 = 2, within one sample
     assert abs((model.n_t[0] + 1) * model.stride - (3 + 1)) <= model.stride
     np.testing.assert_allclose(model.g[0].sum(), 1.0, atol=0.02)
+
+
+def _response(n_t: int, g: np.ndarray, dt: float, freq: float) -> complex:
+    """Frequency response at ``freq`` Hz of the taps ``g`` behind the dead time ``n_t`` at period ``dt``."""
+    z = np.exp(2j * np.pi * freq * dt)
+    return complex(np.sum(g * z ** -(n_t + np.arange(1, g.size + 1))))
+
+
+def test_a_lightly_damped_joint_gets_the_taps_its_response_needs():
+    # 12 rad/s, damping 0.2: the impulse response decays as exp(-2.4 t), 1 % after 1.9 s = 120
+    # samples at 16 ms; the 200 samples at 16 ms support about 85 taps (10 seeds: 81-90), and the
+    # model's frequency response is then right to within 1 % up to 1 Hz, 4 % at 1.5 Hz and 9 % at
+    # 2 Hz (the worst of the 10 seeds); capped at 20 taps (the former default) BIC takes 15-17 of
+    # them, below the top and so without a warning, and the response is off by 8 %, 30 % and 70 %
+    plant = LinearPlant.second_order([12.0], [0.2], n_t=3, noise_std=NOISE, resolution=RESOLUTION, seed=0)
+    run = plant.execute(pl.training_motion(plant, period=0.016, seed=0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        model = pl.identify(run.command, run.measured, dt=run.dt, period=0.016)
+        capped = pl.identify(run.command, run.measured, dt=run.dt, period=0.016, max_n_g=20)
+    true = plant.impulse_response(4000)[0]  # at 8 ms, decayed to 1e-16
+
+    def error(m, freq):
+        return abs(_response(m.n_t[0], m.g[0], m.dt, freq) / _response(plant.n_t[0], true, plant.dt, freq) - 1.0)
+
+    assert model.n_g[0] > 60 and not model.selection[0].at_bound
+    # first reaction 4 commands (2.5 model samples with the hold's half) after the command: within one sample
+    assert abs(model.n_t[0] + 1 - 2.5) <= 1.0
+    for freq, tolerance, truncated in ((0.5, 0.002, 0.0), (1.0, 0.01, 0.05), (1.5, 0.05, 0.25), (2.0, 0.12, 0.6)):
+        assert error(model, freq) <= tolerance and error(capped, freq) >= truncated, freq

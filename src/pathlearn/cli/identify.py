@@ -13,8 +13,8 @@ The log holds `time, command_1..command_n, measured_1..measured_n` (rad; --degre
 --columns for other names, e.g. 'time=t,command=cmd_{},measured=act_{}'); the period comes from
 the time column. Writes pl.identify(run.command, run.measured, period=..., n_g=..., n_t=...,
 max_n_g=..., max_n_t=...) with JointModels.save. Each joint's dead time n_t (samples of --period)
-and taps n_g are chosen by BIC over 0..--max-n-t and 1..--max-n-g (defaults 10 and 20), or fixed
-for every joint by --n-t, --n-g. Joints that chose the top of a search get a warning on stderr.
+and taps n_g are chosen by BIC over 0..--max-n-t and 1..--max-n-g (defaults 10 and what the
+samples support: n_t + n_g up to half of them), or fixed for every joint by --n-t, --n-g. Joints that chose the top of a search get a warning on stderr.
 
 example:
   pathlearn identify log.csv -o model.npz --period 0.016
@@ -122,7 +122,7 @@ def add(sub, formatter) -> None:
     p.add_argument("--period", type=float, default=None, help="the model's period, s, a multiple of the log's (default: the log's period)")
     p.add_argument("--n-g", type=int, default=None, metavar="N", help="taps of every joint's impulse response, >= 1 (default: chosen by BIC)")
     p.add_argument("--n-t", type=int, default=None, metavar="N", help="dead time of every joint, samples of --period, >= 0 (default: chosen by BIC)")
-    p.add_argument("--max-n-g", type=int, default=None, metavar="N", help="largest n_g searched (default 20)")
+    p.add_argument("--max-n-g", type=int, default=None, metavar="N", help="largest n_g searched (default: n_t + n_g up to half the samples)")
     p.add_argument("--max-n-t", type=int, default=None, metavar="N", help="largest n_t searched (default 10)")
     p.add_argument("--degrees", action="store_true", help="the log's angles are in degrees")
     p.add_argument("--columns", default=None, metavar="SPEC", help="the log's column names, e.g. 'time=t,command=cmd_{},measured=act_{}'")

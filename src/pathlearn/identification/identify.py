@@ -10,13 +10,16 @@ from .._validation import as_count, as_signal, as_stride, carried_period, check_
 from ..errors import ExcitationError, ShapeError
 from ..estimation import LS_FLOOR, estimate
 from .model import JointModels, Selection
+from .refine import _lags
 
-__all__ = ["identify", "MAX_CONDITION", "MAX_STRIDE"]
+__all__ = ["identify", "MAX_CONDITION", "MAX_STRIDE", "PERIOD_TAPS"]
 
-#: Largest condition number of the (unit-column) matrix of command lags that counts as excited.
-#: The default training motion (a 0.05 rad sweep with 0.5 mrad excitation) gives about 2e4 over
-#: 20 lags; the same sweep without excitation gives more than 1e12.
+#: Largest condition number of the (unit-column) matrix of the first ``_CONDITION_LAGS`` command
+#: lags that counts as excited. The default training motion (a 0.05 rad sweep with 0.5 mrad
+#: excitation) gives about 2e4 over 20 lags; the same sweep without excitation gives more than 1e12.
 MAX_CONDITION = 1e6
+#: Command lags (model samples) over which the excitation's condition number is checked.
+_CONDITION_LAGS = 20
 #: Prior standard deviation of every tap (rad/rad): weak, the data decide.
 _TAP_PRIOR_STD = 10.0
 #: Random-walk memories, in multiples of the number of equations: the bias drifts by about its
@@ -25,6 +28,10 @@ _BIAS_MEMORY, _TAP_MEMORY = 1.0, 100.0
 #: Longest model period the default search tries, in command periods (the paper: 2, 16 ms from
 #: 8 ms commands).
 MAX_STRIDE = 4
+#: Taps an impulse response may need at the default period: the shortest period at which every
+#: joint's chosen n_g is at most this (the learning's cost grows as n_g²; the paper's r3 needs 9-14
+#: at 16 ms, more than 20 at 8 ms).
+PERIOD_TAPS = 20
 #: Smallest share of the measured motion's variance (about its mean) that the chosen model must
 #: explain; below it the measurements do not answer the commands (wrong data, wrong joints).
 MIN_EXPLAINED = 0.5
@@ -36,52 +43,47 @@ def _candidates(name: str, given, maximum: int, minimum: int) -> tuple[int, ...]
     return tuple(range(minimum, as_count(f"max_{name}", maximum, minimum=minimum) + 1))
 
 
-def _lag_matrix(u: np.ndarray, n_lags: int) -> np.ndarray:
-    """(n - n_lags, n_lags): column l holds ``u(m - 1 - l)`` for targets ``m = n_lags .. n - 1``."""
-    n = u.size
-    return np.stack([u[n_lags - 1 - lag : n - 1 - lag] for lag in range(n_lags)], axis=1)
-
-
 def _fit_joint(u: np.ndarray, y: np.ndarray, n_t_cands, n_g_cands, joint: int):
-    """Select the order by BIC, then estimate with the Kalman filter. Returns (n_t, g, g0, sigma, Selection)."""
+    """Select the order by BIC, then estimate with the Kalman filter. Returns (n_t, g, g0, sigma, Selection).
+
+    Every sample is an equation, the commands before the first held at the first (the run starts
+    at rest, as :meth:`JointModels.predict` and the learning take it), so that every candidate is
+    fitted to the same targets however long its window."""
     u_mean, y_mean = u.mean(), y.mean()
     uc, yc = u - u_mean, y - y_mean
     if np.ptp(u) == 0:
         raise ExcitationError(f"u: joint {joint} is commanded a constant {u_mean:.6g} rad: excitation is missing")
     if np.ptp(y) == 0:
         raise ExcitationError(f"y: joint {joint} never moved (constant measurement {y_mean:.6g} rad): excitation is missing")
-    n_lags = max(n_t_cands) + max(n_g_cands)
-    lags = _lag_matrix(uc, n_lags)
-    target = yc[n_lags:]
+    top = max(n_g_cands)
+    lags = _lags(uc, max(n_t_cands) + top)
+    target = yc
     n_eq = target.size
 
-    window = lags[:, : max(n_g_cands)]
+    width = min(top, _CONDITION_LAGS)
+    window = lags[width:, :width]  # the commands' own lags, none held before the start
     sv = np.linalg.svd(window / np.linalg.norm(window, axis=0), compute_uv=False)
     condition = float(sv[0] / sv[-1]) if sv[-1] > 0 else np.inf
     if condition > MAX_CONDITION:
         raise ExcitationError(
-            f"u: joint {joint}: excitation is missing: the {window.shape[1]} command lags of the model are nearly "
+            f"u: joint {joint}: excitation is missing: the first {window.shape[1]} command lags of the model are nearly "
             f"collinear (condition number {condition:.3g} > {MAX_CONDITION:.0g}); superpose stochastic excitation "
             f"on the motion (see pathlearn.training_motion) or search smaller n_g"
         )
 
-    regressors = np.concatenate([np.ones((n_eq, 1)), lags], axis=1)
-    q, r = np.linalg.qr(regressors)
-    proj = q.T @ target
-    rss_outside = float(np.sum((target - q @ proj) ** 2))
     rss_floor = n_eq * (LS_FLOOR * np.sqrt(np.mean(target**2))) ** 2
     criterion = np.empty((len(n_t_cands), len(n_g_cands)))
     rss_of = np.empty_like(criterion)
+    sizes = np.array(n_g_cands)
     for a, n_t in enumerate(n_t_cands):
-        for b, n_g in enumerate(n_g_cands):
-            cols = np.r_[0, 1 + n_t : 1 + n_t + n_g]
-            sub = r[:, cols]
-            theta = np.linalg.lstsq(sub, proj, rcond=None)[0]
-            rss = rss_of[a, b] = rss_outside + float(np.sum((proj - sub @ theta) ** 2))
-            criterion[a, b] = n_eq * np.log(max(rss, rss_floor) / n_eq) + (n_g + 1) * np.log(n_eq)
+        # the models of one dead time are nested in n_g: one orthogonal factor of the bias and the
+        # top's lags gives each one's residual as the energy of the target beyond its columns
+        q = np.linalg.qr(np.concatenate([np.ones((n_eq, 1)), lags[:, n_t : n_t + top]], axis=1), mode="complete")[0]
+        beyond = np.cumsum(((q.T @ target) ** 2)[::-1])[::-1]  # beyond[k]: energy outside the first k columns
+        rss = rss_of[a] = np.where(1 + sizes < n_eq, beyond[np.minimum(1 + sizes, n_eq - 1)], 0.0)
+        criterion[a] = n_eq * np.log(np.maximum(rss, rss_floor) / n_eq) + (sizes + 1) * np.log(n_eq)
     selection = Selection(n_t_cands, n_g_cands, criterion, n_eq, condition)
     n_t, n_g = selection.chosen
-    cols = np.r_[0, 1 + n_t : 1 + n_t + n_g]
     explained = 1.0 - rss_of[n_t_cands.index(n_t), n_g_cands.index(n_g)] / float(target @ target)
     if explained < MIN_EXPLAINED:
         raise ExcitationError(
@@ -90,15 +92,16 @@ def _fit_joint(u: np.ndarray, y: np.ndarray, n_t_cands, n_g_cands, joint: int):
             f"(another joint, another run, or no motion above the noise)"
         )
 
+    regressors = np.concatenate([np.ones((n_eq, 1)), lags[:, n_t : n_t + n_g]], axis=1)
     prior_var = np.r_[100.0 * np.mean(target**2), np.full(n_g, _TAP_PRIOR_STD**2)]
     memory = n_eq * np.r_[_BIAS_MEMORY, np.full(n_g, _TAP_MEMORY)]
-    theta, sigma = estimate(regressors[:, cols], target, prior_var=prior_var, memory=memory)
+    theta, sigma = estimate(regressors, target, prior_var=prior_var, memory=memory)
     g = theta[1:]
     g0 = theta[0] + y_mean - g.sum() * u_mean
     return n_t, g, g0, sigma, selection
 
 
-def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_n_g=20) -> JointModels:
+def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_n_g=None) -> JointModels:
     """Identify per joint the dead time, impulse response and bias of eq. (1).
 
     ``y(k + n_t + 1) = g0 + sum_{i=1}^{n_g} g_i u(k - i + 1)`` is estimated with the recursive
@@ -106,7 +109,9 @@ def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_
     bias ``g0`` faster; the measurement noise is the residual level of a least-squares pass).
     Orders not given are chosen per joint by the Bayesian information criterion over all
     ``0 <= n_t <= max_n_t`` and ``1 <= n_g <= max_n_g``, every candidate fitted to the same
-    targets; ``model.selection[j]`` records the search.
+    targets: every sample, the commands before the first taken equal to it (the run starts at
+    rest, as every executed :class:`~pathlearn.Run` does and as :meth:`JointModels.predict` and
+    the learning assume); ``model.selection[j]`` records the search.
 
     Parameters
     ----------
@@ -121,13 +126,17 @@ def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_
     period : float, s, optional
         The model's period, a multiple of ``dt``; ``u`` and ``y`` are both decimated to it (the
         paper identifies at 16 ms from 8 ms commands). Default: the shortest of ``dt``,
-        ``2 dt`` .. ``MAX_STRIDE · dt`` (4) at which no joint's ``n_g`` is the top of its search
-        (the impulse responses fit in ``max_n_g`` taps; on the demo's 8 ms robot: 16 ms), as long
-        as the samples suffice; ``dt`` when ``n_g`` is given.
+        ``2 dt`` .. ``MAX_STRIDE · dt`` (4) at which every joint's impulse response fits in
+        ``PERIOD_TAPS`` (20) taps below the top of its search (on the demo's 8 ms robot: 16 ms),
+        as long as the samples suffice, else the longest; ``dt`` when ``n_g`` is given.
     n_g, n_t : int, optional
         Fix the number of taps (>= 1) or the dead time (>= 0, samples of ``period``) of every joint.
-    max_n_t, max_n_g : int
-        Upper ends of the searches when ``n_t`` / ``n_g`` are not given.
+    max_n_t : int
+        Upper end of the ``n_t`` search when ``n_t`` is not given.
+    max_n_g : int, optional
+        Upper end of the ``n_g`` search when ``n_g`` is not given. Default: what the samples
+        support, ``n_t + n_g`` up to half the samples at the model period (every tap then seen
+        in at least half the equations); a lightly damped joint may need a hundred taps.
 
     Returns
     -------
@@ -141,11 +150,12 @@ def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_
     ------
     ShapeError
         Wrong shapes, ``u`` and ``y`` of different lengths or joint counts, or fewer samples than
-        ``n_t + n_g + 2 (n_g + 1)`` at ``period`` for the largest candidate order.
+        ``n_t + n_g + 2 (n_g + 1)`` at ``period`` for the largest candidate order (with the
+        default ``max_n_g``: than ``2 (max_n_t + 1)``).
     NonFiniteError
         NaN or inf in ``u`` or ``y``.
     ExcitationError
-        A joint with constant commands or measurements, commands whose lags are nearly
+        A joint with constant commands or measurements, commands whose first 20 lags are nearly
         collinear (a smooth motion without stochastic excitation), or measurements of which the
         chosen model explains less than ``MIN_EXPLAINED`` (half) of the variance.
     ValueError
@@ -167,41 +177,50 @@ def identify(u, y, *, dt=None, period=None, n_g=None, n_t=None, max_n_t=10, max_
     if y.shape[0] != u.shape[0]:
         raise ShapeError(f"y: expected {u.shape[0]} samples like u, got {y.shape[0]}")
     n_t_cands = _candidates("n_t", n_t, max_n_t, 0)
-    n_g_cands = _candidates("n_g", n_g, max_n_g, 1)
-    # the default period: the shortest multiple of dt at which every impulse response fits the
-    # n_g searched (the truncation warning's own advice), dt when n_g is given
-    strides = range(1, MAX_STRIDE + 1) if period is None and len(n_g_cands) > 1 else (as_stride("period", period, dt),)
-    minimum = max(n_t_cands) + max(n_g_cands) + 2 * (max(n_g_cands) + 1)
+    given_g = n_g is not None or max_n_g is not None
+    if given_g:
+        n_g_cands = _candidates("n_g", n_g, max_n_g, 1)
+    # the default period: the shortest multiple of dt at which every impulse response fits (the
+    # truncation warning's own advice), dt when n_g is given
+    searched = n_g is None and (max_n_g is None or as_count("max_n_g", max_n_g, minimum=1) > 1)
+    strides = range(1, MAX_STRIDE + 1) if period is None and searched else (as_stride("period", period, dt),)
     fits: list = []
     chosen = strides[0]
     for stride in strides:
         ud, yd = u[::stride], y[::stride]
+        if given_g:
+            minimum = max(n_t_cands) + max(n_g_cands) + 2 * (max(n_g_cands) + 1)
+            what = f"n_t up to {max(n_t_cands)} and n_g up to {max(n_g_cands)}"
+        else:  # what the samples support: n_t + n_g up to half of them
+            minimum = 2 * (max(n_t_cands) + 1)
+            what = f"n_t up to {max(n_t_cands)} (and n_g up to half the samples less n_t)"
         if ud.shape[0] < minimum:
             if fits:  # longer periods leave too few samples: keep the last that fitted
                 break
             raise ShapeError(
-                f"u: too few samples for the model order: n_t up to {max(n_t_cands)} and n_g up to {max(n_g_cands)} need at "
+                f"u: too few samples for the model order: {what} need at "
                 f"least {minimum} samples at the model period {stride * dt:g} s ({(minimum - 1) * stride + 1} at dt), got {ud.shape[0]}"
             )
+        stride_g = n_g_cands if given_g else tuple(range(1, ud.shape[0] // 2 - max(n_t_cands) + 1))
         try:
-            fits, chosen = [_fit_joint(ud[:, j], yd[:, j], n_t_cands, n_g_cands, j) for j in range(u.shape[1])], stride
+            fits, chosen = [_fit_joint(ud[:, j], yd[:, j], n_t_cands, stride_g, j) for j in range(u.shape[1])], stride
         except ExcitationError:
             if fits:  # the data do not carry a longer period: keep the last that fitted
                 break
             raise
-        if not any(fit[4].at_bound for fit in fits):
+        if not any(fit[4].at_bound or fit[4].chosen[1] > PERIOD_TAPS for fit in fits):
             break
     n_ts, gs, g0s, sigmas, selections = zip(*fits)
-    for what, top, at_top, advice in (
+    for what, at_top, advice in (
         (
             "n_g",
-            max(n_g_cands),
             [sel.at_bound for sel in selections],
-            "their impulse responses may be truncated; identify at a longer period or with a larger max_n_g",
+            "their impulse responses may be truncated; identify at a longer period, with a larger max_n_g or from a longer run",
         ),
-        ("n_t", max(n_t_cands), [sel.n_t_at_bound for sel in selections], "their dead times may be longer; search a larger max_n_t"),
+        ("n_t", [sel.n_t_at_bound for sel in selections], "their dead times may be longer; search a larger max_n_t"),
     ):
         joints = [j for j, hit in enumerate(at_top) if hit]
         if joints:
+            top = max(getattr(selections[joints[0]], f"{what}_candidates"))
             warnings.warn(f"identify: joints {joints} chose {what} = {top}, the top of the search: {advice}", stacklevel=2)
     return JointModels(dt=chosen * dt, command_dt=dt, n_t=n_ts, g=gs, g0=np.array(g0s), noise_std=np.array(sigmas), selection=selections)

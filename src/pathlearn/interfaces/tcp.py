@@ -43,7 +43,9 @@ class TcpMeasurement:
         steps = np.diff(time)
         if np.any(steps <= 0):
             k = int(np.argmax(steps <= 0))
-            raise ValueError(f"time: expected strictly increasing times, got {float(time[k])!r} s then {float(time[k + 1])!r} s at measurements {k} and {k + 1}")
+            raise ValueError(
+                f"time: expected strictly increasing times, got {float(time[k])!r} s then {float(time[k + 1])!r} s at measurements {k} and {k + 1}"
+            )
         position = as_signal("position", self.position, n_joints=3, column="coordinate")
         if position.shape[0] != time.size:
             raise ShapeError(f"position: expected {time.size} rows like time, got {position.shape[0]}")
