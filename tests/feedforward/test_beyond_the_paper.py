@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import pathlearn as pl
-from pathlearn.feedforward import Feedforward, preview_inverse
-from pathlearn.feedforward.filter import _N_FREQ, _RIDGE
+from pathlearn.feedforward import Feedforward, model_bandwidth, preview_inverse
+from pathlearn.feedforward.filter import _MODEL_ERROR_FACTOR, _N_FREQ, _RIDGE
 from pathlearn.identification import JointModels
 
 DT = 0.008
@@ -45,15 +45,18 @@ def test_preview_inverse_of_a_pure_dead_time_inverts_it_in_band(n_t, n_w):
     assert np.abs(1 - z ** -(n_t + 1) * R).max() < 0.02
 
 
-def test_preview_inverse_equals_a_dense_least_squares_inverse():
+@pytest.mark.parametrize("bandwidth", [1.0, None])
+def test_preview_inverse_equals_a_dense_least_squares_inverse(bandwidth):
     # Independent route: the model's (circular) convolution matrix on a periodic signal whose
-    # spectrum is the design spectrum at the grid frequencies; least squares over its samples
+    # spectrum is the design spectrum at the grid frequencies; least squares over its samples.
+    # None: the joint's own bandwidth, where the model falls to -3 dB (here about 7.9 Hz at 16 ms)
     g, n_t, n_w = np.array([0.1, 0.3, 0.35, 0.2, 0.05]), 1, 5
     model = _model([g], [n_t])
+    band = bandwidth or model_bandwidth(model)[0]
     m = 2 * _N_FREQ  # the grid w_k = pi k / N, k = 1..N are the DFT frequencies of 2N samples
     omega = np.pi * np.arange(1, _N_FREQ + 1) / _N_FREQ
     freq = omega / (2 * np.pi * model.dt)
-    amp = np.sqrt(omega**-4.0 / (1.0 + freq**4))
+    amp = np.sqrt(omega**-4.0 / (1.0 + (freq / band) ** 4))
     amp[-1] /= np.sqrt(2.0)  # Nyquist: a real cosine carries twice the power of the others
     k = np.arange(m)
     w = (amp[:, None] * np.cos(omega[:, None] * k[None, :] + 0.7 * np.arange(1, _N_FREQ + 1)[:, None])).sum(axis=0)
@@ -65,7 +68,21 @@ def test_preview_inverse_equals_a_dense_least_squares_inverse():
     A = np.stack([conv(np.roll(w, -(n_t + i)) - w) for i in range(1, n_w + 1)], axis=1)
     normal = A.T @ A
     dense = np.linalg.solve(normal + _RIDGE * np.trace(normal) / n_w * np.eye(n_w), A.T @ b)
-    np.testing.assert_allclose(preview_inverse(model, n_w)[0], dense, rtol=1e-5, atol=1e-7)  # the normal equations are ill-conditioned
+    np.testing.assert_allclose(preview_inverse(model, n_w, bandwidth=bandwidth)[0], dense, rtol=1e-5, atol=1e-7)  # the normal equations are ill-conditioned
+
+
+def test_model_bandwidth_of_a_first_order_lag_and_a_dead_time():
+    # g_l = (1 - a) a^(l - 1) (truncated where a^l < 1e-16): |G| = (1 - a) / |1 - a e^(-jw)| falls
+    # to 1/sqrt(2) at cos w = (1 + a² - 2 (1 - a)²) / (2 a), by hand; a pure dead time never falls
+    a, n_t = 0.8, 2
+    g = (1 - a) * a ** np.arange(170)
+    model = _model([g, [1.0]], [n_t, 3])
+    edge = np.arccos((1 + a**2 - 2 * (1 - a) ** 2) / (2 * a)) / (2 * np.pi * model.dt)
+    grid = 1.0 / (2 * model.dt) / _N_FREQ  # Hz between design frequencies
+    band = model_bandwidth(model)
+    assert edge <= band[0] < edge + grid
+    assert band[1] == pytest.approx(1.0 / (2 * model.dt), rel=1e-12)
+    np.testing.assert_array_equal(preview_inverse(model, 4), preview_inverse(model, 4, bandwidth=band))
 
 
 def test_preview_inverse_scales_the_model_to_unit_gain():
@@ -341,3 +358,89 @@ def test_bad_prior_runs(plant_run):
         )
     with pytest.raises(ValueError, match="prior_runs: expected a Run or a non-empty list"):
         Feedforward(n_w=3).fit(w, w, model=model, prior_runs=[])
+
+
+def _band_gram_by_hand(g, n_t, n_w, dt, band):
+    """Q = sum_k W_k Re(conj(a_k) a_k^T) / sum_k W_k over the design grid, a_k = G(w_k) (z_k^(n_t + i) - 1),
+    W = 1 / (1 + (f / band)^4), written as a plain loop."""
+    q, total = np.zeros((n_w, n_w)), 0.0
+    g = np.asarray(g) / np.sum(g)
+    for k in range(1, _N_FREQ + 1):
+        w = np.pi * k / _N_FREQ
+        weight = 1.0 / (1.0 + (w / (2 * np.pi * dt) / band) ** 4)
+        G = sum(gl * np.exp(-1j * w * (n_t + l)) for l, gl in enumerate(g, start=1))
+        a = G * (np.exp(1j * w * (n_t + np.arange(1, n_w + 1))) - 1.0)
+        q += weight * np.real(np.outer(a.conj(), a))
+        total += weight
+    return q / total
+
+
+def test_model_prior_equals_a_dense_regularised_fit():
+    # Independent route: r = r0 + argmin |t - Phi d|² / sigma² + d' (I / prior_std² + Q / s²) d, with
+    # Q by hand, s = factor x the model's relative error on the path (by hand: the model's FIR
+    # prediction of w from u, its mean removed, over std(w)) and sigma² the least-squares
+    # residual variance, as the Kalman filter takes it (its random walks move r by far less)
+    g, n_t, n_w = [0.2, 0.5, 0.3], 1, 4
+    model = _model([g], [n_t], stride=1)
+    w = _path(n=400, n_joints=1, seed=2)
+    u = w + 0.2 * (np.roll(w, -3, axis=0) - w) + 0.05 * (np.roll(w, -4, axis=0) - w)  # a plant that is not the model
+    ff = Feedforward(n_w=n_w, prior="model").fit(pl.TimeSeries(w, DT), pl.TimeSeries(u, DT), model=model)
+    pred = np.array([sum(gl * u[max(k - n_t - l, 0), 0] for l, gl in enumerate(g, start=1)) for k in range(w.shape[0])])
+    err = w[:, 0] - pred
+    rho = np.sqrt(np.mean((err - err.mean()) ** 2)) / np.std(w[:, 0])
+    band = model_bandwidth(model)[0]
+    precision = np.eye(n_w) + _band_gram_by_hand(g, n_t, n_w, DT, band) / (_MODEL_ERROR_FACTOR * rho) ** 2
+    r0 = preview_inverse(model, n_w)[0]
+    offsets = n_t + np.arange(1, n_w + 1)
+    idx = np.minimum(np.arange(w.shape[0])[:, None] + offsets, w.shape[0] - 1)
+    phi = w[idx, 0] - w[:, :1]
+    t = u[:, 0] - w[:, 0] - phi @ r0
+    ls = np.linalg.lstsq(phi, t, rcond=None)[0]
+    sigma2 = np.sum((t - phi @ ls) ** 2) / (t.size - n_w)
+    dense = r0 + np.linalg.solve(phi.T @ phi / sigma2 + precision, phi.T @ t / sigma2)
+    assert 1e-3 < rho < 0.1
+    np.testing.assert_allclose(ff.r_[0], dense, rtol=2e-3, atol=1e-4)
+    np.testing.assert_array_equal(ff.r_prior_[0], r0)
+
+
+def test_a_path_the_model_explains_leaves_the_model_prior_in_place():
+    # commands whose model response is the path (the model is exact for them): the model's error on
+    # the path is 0, so nothing the path says may move the model's inverse over the band; with the
+    # zero prior the same data pull the coefficients far from it
+    g, n_t = np.array([0.2, 0.5, 0.3]), 1
+    model = _model([g], [n_t], stride=1)
+    u = _path(n=400, n_joints=1, seed=3)
+    w = model.predict(u)  # w(k) = sum_l g_l u(k - n_t - l), u held before the start
+    ff = Feedforward(n_w=5, prior="model").fit(pl.TimeSeries(w, DT), pl.TimeSeries(u, DT), model=model)
+    zero = Feedforward(n_w=5).fit(pl.TimeSeries(w, DT), pl.TimeSeries(u, DT), model=model)
+    np.testing.assert_allclose(ff.r_[0], ff.r_prior_[0], atol=1e-6)
+    assert np.abs(zero.r_[0] - ff.r_prior_[0]).max() > 0.05
+
+
+def _sines(freq, seconds=6.0, rest=0.5, amplitude=0.2, phase=0.3):
+    """A sine of ``freq`` Hz under a sin² envelope, at rest before and after (1, joint)."""
+    t = np.arange(int(round((seconds + 2 * rest) / DT)) + 1) * DT
+    envelope = np.sin(np.pi * np.clip((t - rest) / seconds, 0.0, 1.0)) ** 2
+    return pl.TimeSeries((amplitude * envelope * np.sin(2 * np.pi * freq * (t - rest) + phase))[:, None], DT)
+
+
+def test_model_prior_corrects_a_lightly_damped_joint_at_seven_times_its_training_frequency():
+    # the benchmark's 'light damping' plant, one joint: 12 rad/s, damping 0.2 (resonance 1.9 Hz),
+    # 32 ms of dead time; identified from the 200-sample excitation at 16 ms, trained on 0.3 Hz.
+    # Seeds 0-4: eq. (4) 14-30x at 2 Hz, ours 105-291x (112x on this one)
+    plant = pl.sim.LinearPlant.second_order([12.0], [0.2], n_t=3, noise_std=2e-5, resolution=1e-5, seed=0)
+    run = plant.execute(pl.training_motion(plant, period=0.016, seed=0))
+    model = pl.identify(run.command, run.measured, dt=run.dt, period=0.016)
+    train = _sines(0.3)
+    learned = pl.learn_path(plant, train, model, iterations=8, progress=False)
+    test = _sines(2.0)
+
+    def factor(ff):
+        return _rms_error(plant, test, test) / _rms_error(plant, test, ff.apply(test))
+
+    assert factor(Feedforward(n_w=7).fit(train, learned.commands, model=model)) < 40
+    assert factor(Feedforward(n_w=7, prior="model").fit(train, learned.commands, model=model)) > 80
+
+
+def _rms_error(plant, w, u):
+    return float(np.sqrt(np.mean((np.asarray(w) - plant.execute(u).true) ** 2)))

@@ -7,6 +7,6 @@ the predicted joint-space contact forces (``pathlearn.contact.predicted_joint_fo
 ``apply`` corrects a whole planned path, ``stream`` gives the online filter.
 """
 
-from .filter import PRIORS, Feedforward, FeedforwardStream, StreamState, preview_inverse
+from .filter import PRIORS, Feedforward, FeedforwardStream, StreamState, model_bandwidth, preview_inverse
 
-__all__ = ["PRIORS", "Feedforward", "FeedforwardStream", "StreamState", "preview_inverse"]
+__all__ = ["PRIORS", "Feedforward", "FeedforwardStream", "StreamState", "model_bandwidth", "preview_inverse"]

@@ -14,9 +14,12 @@ coefficients and same commands, to the bit. Beyond the last sample the path and 
 forces are held at their last values.
 
 Beyond the paper (opt-in, the defaults are the paper's eq. 4): ``prior="model"`` centres the prior
-of ``r_w`` on the identified model's preview inverse (:func:`preview_inverse`) instead of zero, so
-that what one training path leaves undetermined (a joint it never moves, frequencies it never
-excites) comes from the model; ``fit(..., prior_runs=run)`` gives the joints that no training path
+of ``r_w`` on the identified model's preview inverse (:func:`preview_inverse`, designed over the
+joint's own bandwidth) instead of zero, so that what one training path leaves undetermined (a joint
+it never moves, frequencies it never excites) comes from the model, and holds the model's tracking
+over that bandwidth within the model's own error on the training paths (see :meth:`Feedforward.fit`):
+a correction the training path asks for may not spoil the frequencies it never excites;
+``fit(..., prior_runs=run)`` gives the joints that no training path
 moves the coefficients fitted to executed runs instead (the identification run moves every
 joint); ``n_r > 0`` adds per joint the *reversal* taps
 
@@ -42,11 +45,11 @@ from numba import njit
 from .. import _npzfile
 from .._validation import as_count, as_positive, as_signal, as_table, as_vector, check_dt, check_period, readonly
 from ..errors import NotFittedError, PeriodError, ShapeError
-from ..estimation import estimate
+from ..estimation import LS_FLOOR, estimate
 from ..identification import JointModels
 from ..interfaces import TimeSeries
 
-__all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION", "PRIORS", "REVERSALS", "preview_inverse"]
+__all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION", "PRIORS", "REVERSALS", "model_bandwidth", "preview_inverse"]
 
 #: Version of the saved layout; :meth:`Feedforward.load` reads this one, version 2 (no reversal
 #: taps) and version 1 (eq. 4 only).
@@ -58,8 +61,13 @@ PRIORS = ("zero", "model")
 REVERSALS = ("transient", "level")
 #: Model samples the reversal taps reach beyond the dead time (the newest is ``n_t + _REVERSAL_LEAD``).
 _REVERSAL_LEAD = 2
-#: Hz, bandwidth of the path spectrum the preview inverse is designed for (see preview_inverse).
-_BANDWIDTH = 1.0
+#: The preview inverse's band ends where the joint's normalised model response falls below this
+#: (-3 dB, see preview_inverse).
+_BAND_EDGE = 1.0 / np.sqrt(2.0)
+#: How far the training paths may move the model's tracking over the joint's band, in multiples of
+#: the model's own relative error on them (see Feedforward.fit; chosen on the validation sets of
+#: benchmarks/bench_generalization.py: the r3 suite and the linear plants' validation frequencies).
+_MODEL_ERROR_FACTOR = 10.0
 #: Ridge of the preview inverse's normal equations, relative to their mean diagonal.
 _RIDGE = 1e-8
 #: Frequencies of the preview inverse's design grid, (0, Nyquist].
@@ -343,7 +351,41 @@ def _regressors(x: np.ndarray, base: np.ndarray, offsets: np.ndarray) -> np.ndar
     return x[np.minimum(np.arange(n)[:, None] + offsets, n - 1)] - base[:, None]
 
 
-def preview_inverse(model: JointModels, n_w: int = 7, *, bandwidth: float = _BANDWIDTH) -> np.ndarray:
+def _band_grid(dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The design grid: ``_N_FREQ`` angular frequencies in (0, pi] rad/sample, ``z = e^(j omega)``, and Hz at period ``dt``."""
+    omega = np.linspace(np.pi / _N_FREQ, np.pi, _N_FREQ)
+    return omega, np.exp(1j * omega), omega / (2 * np.pi * dt)
+
+
+def _unit_response(g: np.ndarray, n_t: int, z: np.ndarray) -> np.ndarray:
+    """``G(z) = sum_l g_l z^-(n_t + l)`` of the taps scaled to unit static gain (eq. 4 cannot change the gain)."""
+    gain = float(np.sum(g))
+    g = g / gain if gain != 0 else g
+    return (z[:, None] ** -(n_t + np.arange(1, g.size + 1))) @ g
+
+
+def model_bandwidth(model: JointModels) -> np.ndarray:
+    """(n_joints,) Hz: each joint's bandwidth, the lowest frequency of the design grid at which its
+    model's response (scaled to unit static gain) falls below 1/√2 (-3 dB); the Nyquist frequency
+    ``1 / (2 model.dt)`` if it never does (e.g. a pure dead time)."""
+    if not isinstance(model, JointModels):
+        raise TypeError(f"model: expected JointModels, got {type(model).__name__}")
+    _, z, freq = _band_grid(model.dt)
+    out = np.empty(model.n_joints)
+    for j, (g, n_t) in enumerate(zip(model.g, model.n_t)):
+        below = np.flatnonzero(np.abs(_unit_response(g, n_t, z)) < _BAND_EDGE)
+        out[j] = freq[below[0]] if below.size else freq[-1]
+    return out
+
+
+def _design_rows(g: np.ndarray, n_t: int, n_w: int, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``A`` (n_freq, n_w) and ``b`` (n_freq,) with ``1 - G R = b - A r`` on the grid ``z``: the model
+    tracking error of eq. (4)'s coefficients ``r`` (``R(z) = 1 + sum_i r_i (z^(n_t + i) - 1)``)."""
+    G = _unit_response(g, n_t, z)
+    return G[:, None] * (z[:, None] ** (n_t + np.arange(1, n_w + 1)) - 1.0), 1.0 - G
+
+
+def preview_inverse(model: JointModels, n_w: int = 7, *, bandwidth=None) -> np.ndarray:
     """The model's preview inverse: coefficients ``r_w`` (n_joints, n_w) rad/rad of eq. (4) that
     make each joint's model of eq. (1) follow a path best, by least squares over a path spectrum.
 
@@ -358,7 +400,11 @@ def preview_inverse(model: JointModels, n_w: int = 7, *, bandwidth: float = _BAN
     ----------
     model : JointModels
     n_w : int, coefficients per joint
-    bandwidth : float, Hz
+    bandwidth : float Hz or (n_joints,) Hz, optional
+        Default: each joint's own bandwidth (:func:`model_bandwidth`, where its model falls to
+        -3 dB): a path faster than that is beyond what the joint follows, and inverting there
+        would ask for gains the model knows least. (Round 2 designed every joint for 1 Hz; a
+        lightly damped joint's resonance at 2 Hz was then left to chance.)
 
     Returns
     -------
@@ -367,22 +413,66 @@ def preview_inverse(model: JointModels, n_w: int = 7, *, bandwidth: float = _BAN
     if not isinstance(model, JointModels):
         raise TypeError(f"model: expected JointModels, got {type(model).__name__}")
     n_w = as_count("n_w", n_w, minimum=1)
-    bandwidth = as_positive("bandwidth", bandwidth)
-    omega = np.linspace(np.pi / _N_FREQ, np.pi, _N_FREQ)
-    z = np.exp(1j * omega)
-    freq = omega / (2 * np.pi * model.dt)
-    weight = omega**-4.0 / (1.0 + (freq / bandwidth) ** 4)
-    weight /= weight.sum()
+    bands = _bands(model, bandwidth)
+    omega, z, freq = _band_grid(model.dt)
     out = np.empty((model.n_joints, n_w))
     for j, (g, n_t) in enumerate(zip(model.g, model.n_t)):
-        gain = float(np.sum(g))
-        g = g / gain if gain != 0 else g
-        G = (z[:, None] ** -(n_t + np.arange(1, g.size + 1))) @ g
-        A = G[:, None] * (z[:, None] ** (n_t + np.arange(1, n_w + 1)) - 1.0)
-        b = 1.0 - G
+        weight = omega**-4.0 / (1.0 + (freq / bands[j]) ** 4)
+        weight /= weight.sum()
+        A, b = _design_rows(g, n_t, n_w, z)
         normal = np.real(A.conj().T @ (weight[:, None] * A))
         out[j] = np.linalg.solve(normal + _RIDGE * np.trace(normal) / n_w * np.eye(n_w), np.real(A.conj().T @ (weight * b)))
     return out
+
+
+def _bands(model: JointModels, bandwidth) -> np.ndarray:
+    """(n_joints,) Hz: ``bandwidth`` (a float for every joint, or one per joint) checked, or :func:`model_bandwidth`."""
+    if bandwidth is None:
+        return model_bandwidth(model)
+    bands = as_vector("bandwidth", bandwidth, size=model.n_joints, item="joint")
+    if np.any(bands <= 0):
+        raise ValueError(f"bandwidth: expected values > 0 Hz, got {bands}")
+    return bands
+
+
+def _band_gram(model: JointModels, n_w: int, bandwidth=None) -> np.ndarray:
+    """(n_joints, n_w, n_w): per joint ``Q`` with ``dr' Q dr`` the mean of ``|G(w) dR(w)|²`` over the
+    joint's band, the change a coefficient change ``dr`` makes to the model's tracking error
+    (``dR(z) = sum_i dr_i (z^(n_t + i) - 1)``), weighted ``1 / (1 + (f / bandwidth)^4)`` on the
+    design grid (flat to the band edge, falling with the fourth power beyond). ``bandwidth``
+    as :func:`preview_inverse`'s (default: :func:`model_bandwidth`)."""
+    bands = _bands(model, bandwidth)
+    _, z, freq = _band_grid(model.dt)
+    out = np.empty((model.n_joints, n_w, n_w))
+    for j, (g, n_t) in enumerate(zip(model.g, model.n_t)):
+        weight = 1.0 / (1.0 + (freq / bands[j]) ** 4)
+        A = _design_rows(g, n_t, n_w, z)[0]
+        out[j] = np.real(A.conj().T @ (weight[:, None] * A)) / weight.sum()
+    return out
+
+
+def _model_error(model: JointModels, ws: list, us: list) -> np.ndarray:
+    """(n_joints,): the model's relative error on pairs (path ``w``, commands ``u`` that make the
+    robot follow it), at the model period: ``rms(w - predict(u))`` (its mean removed: the bias)
+    over ``std(w)``; NaN for a joint that no path moves by ``_AT_REST``. An exact model of a robot
+    that followed the paths gives 0 (up to the learning's residual and the noise)."""
+    s = model.stride
+    err = np.concatenate([np.asarray(w)[::s] - model.predict(np.asarray(u)[::s]) for w, u in zip(ws, us)])
+    pos = np.concatenate([np.asarray(w)[::s] for w in ws])
+    moving = np.any([np.ptp(np.asarray(w), axis=0) >= _AT_REST for w in ws], axis=0)
+    rho = np.sqrt(np.mean((err - err.mean(axis=0)) ** 2, axis=0)) / np.maximum(np.std(pos, axis=0), np.finfo(float).tiny)
+    return np.where(moving, rho, np.nan)
+
+
+def _prior_shape(n_w: int, prior_std: float, gram: np.ndarray | None, spread: float) -> np.ndarray:
+    """``L`` (n_w, n_w) with ``L L'`` the prior covariance of ``r_w - r0``: ``prior_std² I`` without
+    ``gram``, else the inverse of ``I / prior_std² + gram / spread²`` (eigen-decomposed: ``gram``
+    is ill-conditioned, the sum is not)."""
+    if gram is None:
+        return prior_std * np.eye(n_w)
+    precision = np.eye(n_w) / prior_std**2 + gram / max(spread, LS_FLOOR) ** 2
+    lam, vec = np.linalg.eigh(precision)
+    return vec / np.sqrt(lam)
 
 
 def _held_path(x: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -446,8 +536,10 @@ class Feedforward:
         on the joints of the simulated Manutec r3.
     prior : ``"zero"`` (default, the paper) or ``"model"``
         What the prior of ``r_w`` is centred on: zero, or the model's preview inverse
-        (:func:`preview_inverse`), so that directions the training paths do not determine (a
-        joint they never move, frequencies they never excite) take the model's answer.
+        (:func:`preview_inverse`, over each joint's own bandwidth), so that directions the
+        training paths do not determine (a joint they never move, frequencies they never excite)
+        take the model's answer; the model prior also keeps the model's tracking over the band
+        within ten times the model's own error on the training paths (see :meth:`fit`).
     n_r : int
         Number of reversal taps per joint (default 0: none, the paper). 11 (with ``prior="model"``)
         is what ``benchmarks/bench_generalization.py`` chose on its validation paths.
@@ -654,6 +746,20 @@ class Feedforward:
         -------
         self
 
+        The prior of ``r_w`` is ``N(r0, prior_std² I)`` around ``r0 = 0`` (``prior="zero"``, the
+        paper) or the preview inverse (``prior="model"``). With the model prior, its precision also
+        holds ``d = r_w - r0`` to the model's tracking over the joint's band: ``d' Q d / s²`` with
+        ``d' Q d`` the mean of ``|G(w) dR(w)|²`` over the band (flat to the joint's -3 dB
+        frequency, falling with the fourth power beyond) and ``s`` ten times the model's relative
+        error on the pairs fitted (``rms(w - model.predict(u_new))`` over ``std(w)``, at the model
+        period): a training path the model explains to 0.03 % (the benchmark's linear plants) may
+        move the model's tracking by 0.3 %, one it explains to 0.5 % (the r3's friction and gears)
+        by 5 %.
+        A correction the path asks for at its own frequencies is then made by the coefficient
+        change that least disturbs the others: a sine of 0.3 Hz no longer re-tunes the filter for
+        0.3 Hz at the cost of the joint's resonance at 2 Hz
+        (``benchmarks/bench_generalization.py --only plant``).
+
         Joints that do not move in any path (and, with ``prior_runs``, in any run) get the prior
         mean: ``r_w = 0`` with ``prior="zero"`` (commands equal to the path); force
         regressors that vanish (to rounding) on a joint leave its ``r_f`` at 0, so zero forces
@@ -695,12 +801,18 @@ class Feedforward:
         taps = _reversal_offsets(model.n_t, model.stride, n_r)[0]
         rscale = 1.0 / (2.0 * model.command_dt * reversal_speed)
 
+        gram = _band_gram(model, n_w) if self.prior == "model" else None
+
         def solve(ws, us, fs, cs, r0, c0):
             """Per joint, ``r_w`` around ``r0``, ``r_f`` around 0 and the reversal taps ``c``
             (n_joints, n_r) around ``c0`` fitted to the pairs ``(ws, us)``; and the noise."""
             r, r_f, c, noise = np.empty((n, n_w)), np.zeros((n, n_f)), np.zeros((n, n_r)), np.empty(n)
+            spread = _MODEL_ERROR_FACTOR * _model_error(model, ws, us) if gram is not None else np.full(n, np.nan)
             for j in range(n):
                 phi = np.concatenate([_regressors(x[:, j], x[:, j], offsets[j, :n_w]) for x in ws])
+                # r_w - r0 = shape @ eta, eta ~ N(0, I): the prior precision of r_w is I / prior_std² plus,
+                # with the model prior, the band's tracking change over (factor x the model's error)²
+                shape = _prior_shape(n_w, prior_std, gram[j] if gram is not None and np.isfinite(spread[j]) else None, spread[j])
                 if n_f:
                     phi_f = np.concatenate([_regressors(f[:, j], g[:, j], offsets[j, :n_f]) for f, g in zip(fs, cs)])
                     informative = np.abs(phi_f).max(axis=0) > _NEGLIGIBLE_FORCE * scale
@@ -708,7 +820,8 @@ class Feedforward:
                     keep = np.concatenate([np.ones(n_w, dtype=bool), informative])
                 else:
                     keep = np.ones(n_w, dtype=bool)
-                variances = prior_var[keep]
+                variances = prior_var[keep].copy()
+                variances[:n_w] = 1.0
                 centre = r0[j]
                 if n_r:
                     rev = np.concatenate([_reversal_regressors(x[:, j], taps[j], model.stride, rscale) for x in ws])
@@ -718,10 +831,11 @@ class Feedforward:
                     variances = np.concatenate([variances, np.full(n_rev, reversal_prior_std**2)])
                 # the prior is centred on (r0, c0): estimate the difference from it
                 target = np.concatenate([y[:, j] - x[:, j] for x, y in zip(ws, us)]) - phi[:, :n_w] @ centre
+                phi[:, :n_w] = phi[:, :n_w] @ shape
                 if n_r:
                     target -= rev @ c0[j, :n_rev]
                 theta, noise[j] = estimate(phi, target, prior_var=variances, memory=np.full(phi.shape[1], _MEMORY * target.size))
-                r[j] = centre + theta[:n_w]
+                r[j] = centre + shape @ theta[:n_w]
                 r_f[j, keep[n_w:]] = theta[n_w : phi.shape[1] - n_rev]
                 if n_r:
                     free = c0[j, :n_rev] + theta[phi.shape[1] - n_rev :]
