@@ -5,6 +5,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+from scipy import linalg
 
 from .._validation import as_count, as_signal, as_stride, carried_period, check_dt, check_period
 from ..errors import ExcitationError, ShapeError
@@ -76,11 +77,13 @@ def _fit_joint(u: np.ndarray, y: np.ndarray, n_t_cands, n_g_cands, joint: int):
     rss_of = np.empty_like(criterion)
     sizes = np.array(n_g_cands)
     for a, n_t in enumerate(n_t_cands):
-        # the models of one dead time are nested in n_g: one orthogonal factor of the bias and the
-        # top's lags gives each one's residual as the energy of the target beyond its columns
-        q = np.linalg.qr(np.concatenate([np.ones((n_eq, 1)), lags[:, n_t : n_t + top]], axis=1), mode="complete")[0]
-        beyond = np.cumsum(((q.T @ target) ** 2)[::-1])[::-1]  # beyond[k]: energy outside the first k columns
-        rss = rss_of[a] = np.where(1 + sizes < n_eq, beyond[np.minimum(1 + sizes, n_eq - 1)], 0.0)
+        # the models of one dead time are nested in n_g: the triangular factor of [bias, the top's
+        # lags, target] gives each one's residual, the target's part beyond its first k columns
+        # (|R[k:, -1]|², k = 1 + n_g), without forming the orthogonal factor
+        factor = linalg.qr(np.concatenate([np.ones((n_eq, 1)), lags[:, n_t : n_t + top], target[:, None]], axis=1), mode="r", check_finite=False)[0]
+        tail = factor[:, -1]
+        beyond = np.cumsum((tail**2)[::-1])[::-1]  # beyond[k]: energy of the target outside the first k columns
+        rss = rss_of[a] = beyond[1 + sizes]
         criterion[a] = n_eq * np.log(np.maximum(rss, rss_floor) / n_eq) + (sizes + 1) * np.log(n_eq)
     selection = Selection(n_t_cands, n_g_cands, criterion, n_eq, condition)
     n_t, n_g = selection.chosen
