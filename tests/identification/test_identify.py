@@ -69,6 +69,21 @@ def test_recursive_estimate_agrees_with_batch_least_squares(fir_run, fir_model):
         np.testing.assert_allclose(fir_model.g[j], batch[1:], atol=1.5e-3)
 
 
+def test_criterion_equals_least_squares_of_every_candidate(fir_run, fir_model):
+    # the nested residuals from one triangular factor per dead time against a plain least-squares
+    # fit of each candidate on every sample (commands before the first held at it)
+    u, y = np.asarray(fir_run.command)[:, 0], np.asarray(fir_run.measured)[:, 0]
+    sel = fir_model.selection[0]
+    n = u.size
+    rows = np.arange(n)
+    for n_t in (0, 3, 10):
+        for n_g in (1, 5, 40, max(sel.n_g_candidates)):
+            phi = np.column_stack([np.ones(n)] + [u[np.maximum(rows - n_t - i, 0)] for i in range(1, n_g + 1)])
+            rss = np.sum((y - phi @ np.linalg.lstsq(phi, y, rcond=None)[0]) ** 2)
+            expected = n * np.log(rss / n) + (n_g + 1) * np.log(n)
+            np.testing.assert_allclose(sel.criterion[sel.n_t_candidates.index(n_t), sel.n_g_candidates.index(n_g)], expected, rtol=1e-9)
+
+
 def test_given_orders_are_used(fir_run):
     model = pl.identify(fir_run.command, fir_run.measured, dt=fir_run.dt, n_t=1, n_g=4)
     assert model.n_t == (1, 1, 1) and model.n_g == (4, 4, 4)
