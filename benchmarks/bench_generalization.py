@@ -26,7 +26,8 @@ excitation run; every setting chosen on the validation set), and learning that p
 sets, and what did not earn its place (round 1's free "level" reversal taps; the learning runs
 and the excitation run as further training pairs for every joint). ``plant``: six-joint linear
 plants with dead times, trained on a path at one frequency and tested at others: round 1's, and a
-lightly damped one with longer dead times on which eq. (4) gains only about 15x, as the issue's.
+lightly damped one with longer dead times on which eq. (4) gains only about 15x, as the issue's
+(22-33x since identify gives its joints the 30-90 taps their responses need).
 ``paper``: Table 1's circle and the rows of Table 2, eq. (4) and ours against the paper's figures.
 ``--seeds 0-9``: every part on each seed, mean and worst printed. ``--quick``: 5 learning
 iterations and the first half of each set.
