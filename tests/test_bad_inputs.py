@@ -761,8 +761,8 @@ CASES = [
         "--period: expected a positive integer multiple of the log period 0.008 s",
     ),
     (
-        "cli identify too short",
-        lambda: cli("identify", f("log.csv"), "-o", f("m.npz")),
+        "cli identify too short",  # 40 samples: the default search fits (n_t + n_g up to 20), 20 taps do not
+        lambda: cli("identify", f("log.csv"), "-o", f("m.npz"), "--max-n-g", "20"),
         CliError,
         named("log.csv") + r"too few samples .*\(--max-n-t, --max-n-g\)",
     ),
