@@ -5,6 +5,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from chunked_stream import streamed
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -211,18 +212,7 @@ def test_transient_taps_recover_a_reversal_transient():
 @given(n=st.integers(1, 90), cuts=st.lists(st.integers(0, 90), max_size=6), singles=st.integers(0, 12), seed=st.integers(0, 2**16))
 def test_streaming_with_reversal_taps_equals_offline_for_any_split(fitted_r, n, cuts, singles, seed):
     w = np.random.default_rng(seed).standard_normal((n, 3)).cumsum(axis=0) * 1e-3
-    stream = fitted_r.stream()
-    out = []
-    bounds = sorted({min(c, n) for c in cuts} | {0, n})
-    for lo, hi in zip(bounds[:-1], bounds[1:]):
-        head = min(singles, hi - lo)
-        for k in range(lo, lo + head):
-            row = stream.step(w[k])
-            if row is not None:
-                out.append(row[None])
-        out.append(stream.process(w[lo + head : hi]))
-    out.append(stream.flush())
-    np.testing.assert_array_equal(np.concatenate(out), fitted_r.apply(w))
+    np.testing.assert_array_equal(streamed(fitted_r, w, cuts, singles), fitted_r.apply(w))
 
 
 def test_stream_state_with_past_samples(fitted_r):

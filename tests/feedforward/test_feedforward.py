@@ -2,6 +2,7 @@ import json
 
 import numpy as np
 import pytest
+from chunked_stream import streamed
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -107,19 +108,7 @@ def fitted():
 @given(n=st.integers(1, 80), cuts=st.lists(st.integers(0, 80), max_size=6), singles=st.integers(0, 10), seed=st.integers(0, 2**16))
 def test_streaming_equals_offline_for_any_split(fitted, n, cuts, singles, seed):
     w = np.random.default_rng(seed).standard_normal((n, 3))
-    stream = fitted.stream()
-    out = []
-    bounds = sorted({min(c, n) for c in cuts} | {0, n})
-    for lo, hi in zip(bounds[:-1], bounds[1:]):
-        head = min(singles, hi - lo)
-        for k in range(lo, lo + head):  # some samples one by one
-            row = stream.step(w[k])
-            if row is not None:
-                out.append(row[None])
-        out.append(stream.process(w[lo + head : hi]))
-    out.append(stream.flush())
-    np.testing.assert_array_equal(np.concatenate(out), fitted.apply(w))
-    assert stream.state.count == 0  # flush ends the path
+    np.testing.assert_array_equal(streamed(fitted, w, cuts, singles), fitted.apply(w))
 
 
 def test_stream_state_and_reset(fitted):

@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from chunked_stream import streamed
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -133,18 +134,7 @@ def fitted_static(kin):
 @given(n=st.integers(1, 90), cuts=st.lists(st.integers(0, 90), max_size=6), singles=st.integers(0, 12), seed=st.integers(0, 2**16))
 def test_streaming_with_a_static_term_equals_offline_for_any_split(fitted_static, n, cuts, singles, seed):
     w = pl.kinematics.MANUTEC_R3_HOME + np.random.default_rng(seed).standard_normal((n, 6)).cumsum(axis=0) * 1e-2
-    stream = fitted_static.stream()
-    out = []
-    bounds = sorted({min(c, n) for c in cuts} | {0, n})
-    for lo, hi in zip(bounds[:-1], bounds[1:]):
-        head = min(singles, hi - lo)
-        for k in range(lo, lo + head):
-            row = stream.step(w[k])
-            if row is not None:
-                out.append(row[None])
-        out.append(stream.process(w[lo + head : hi]))
-    out.append(stream.flush())
-    np.testing.assert_array_equal(np.concatenate(out), fitted_static.apply(w))
+    np.testing.assert_array_equal(streamed(fitted_static, w, cuts, singles), fitted_static.apply(w))
 
 
 def test_stream_state_holds_the_static_term(fitted_static):
