@@ -12,7 +12,8 @@ from .._validation import as_count, as_positive, as_signal, as_stride, as_vector
 from ..errors import ExcitationError, PeriodError, ShapeError
 from ..identification import JointModels, refine
 from ..interfaces import PositionControlledRobot, Run, TcpMeasurement, TcpSensor
-from ..metrics import path_errors
+from ..metrics import PathErrors, path_errors
+from ..sensing import align
 from .inverse_kalman import choose_prior
 from .limits import Corrector
 from .result import Iteration, LearnResult, Update
@@ -301,8 +302,6 @@ def learn_path(
 
     def sensed(run: Run):
         """(joint errors, sensed Cartesian errors, encoder Cartesian errors, alignment) of ``run``."""
-        from ..sensing import align
-
         nonlocal sensor_floor
         measurement = sensor.measure(run)  # type: ignore[union-attr]
         if not isinstance(measurement, TcpMeasurement):
@@ -323,8 +322,8 @@ def learn_path(
         )
         per_row = alignment.residual_std / np.sqrt(max(measurement.n_samples / max(int(alignment.valid.sum()), 1), 1.0))
         sensor_floor = view.noise_gain * per_row
-        cart = path_errors(kinematics, q_des, run.measured, p_actual=view.position)
-        cart = type(cart)(joint=np.abs(view.joint), pose=cart.pose, path=cart.path, trailing=cart.trailing)
+        seen = path_errors(kinematics, q_des, run.measured, p_actual=view.position)
+        cart = PathErrors(joint=np.abs(view.joint), pose=seen.pose, path=seen.path, trailing=seen.trailing)
         return view.joint, cart, path_errors(kinematics, q_des, run.measured), alignment
 
     best_err, best_crit, _ = record(q_des, np.inf, (), None, ())

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -12,9 +11,7 @@ from .. import _npzfile
 from .._validation import readonly
 from ..interfaces import Run, TcpMeasurement
 from ..metrics import PathErrors
-
-if TYPE_CHECKING:
-    from ..sensing import TcpAlignment
+from ..sensing import TcpAlignment
 
 __all__ = ["LearnResult", "Iteration", "Update"]
 
@@ -267,8 +264,6 @@ class LearnResult:
                 )
                 alignment = None
                 if not before_sensors and h["alignment"] is not None:
-                    from ..sensing import TcpAlignment
-
                     a = h["alignment"]
                     fields = {name: data[f"it{i}_alignment_{name}"] for name in a["arrays"]}
                     alignment = TcpAlignment(
