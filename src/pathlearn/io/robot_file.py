@@ -45,7 +45,6 @@ kept for a simulated controller. ``rsi`` and ``egm`` build :class:`pathlearn.rob
 from __future__ import annotations
 
 import os
-import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -58,6 +57,7 @@ from ..errors import FormatError, LimitError
 from ..interfaces import JointLimits, PositionControlledRobot
 from ..sim.manutec_r3 import ManutecR3
 from ..sim.parameters import ManutecR3Parameters
+from ._toml import load_toml
 
 __all__ = ["KINDS", "SECTIONS", "ManutecR3WithHome", "RobotDescription", "load_robot", "read_robot"]
 
@@ -433,15 +433,7 @@ def read_robot(path) -> RobotDescription:
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path: expected a file name (str or path), got {type(path).__name__}")
     source = Path(path)
-    if not source.is_file():
-        raise FileNotFoundError(f"path: {'a folder, not a file' if source.is_dir() else 'no such file'}: {str(source)!r}")
-    try:
-        with source.open("rb") as fh:
-            data = tomllib.load(fh)
-    except tomllib.TOMLDecodeError as exc:
-        raise FormatError(f"{source}: not a valid TOML file ({exc})") from None
-    except UnicodeDecodeError:
-        raise FormatError(f"{source}: not a TOML file: not UTF-8 text") from None
+    data = load_toml(source, name="path")
     f = _File(source, data)
     unknown = [name for name in data if name not in SECTIONS]
     if unknown:

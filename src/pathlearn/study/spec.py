@@ -45,7 +45,6 @@ import hashlib
 import itertools
 import json
 import os
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -54,6 +53,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import FormatError
+from ..io._toml import load_toml
 
 __all__ = ["METHODS", "REGIONS", "SECTIONS", "SHAPES", "Study", "job_key", "read_spec"]
 
@@ -334,17 +334,9 @@ def read_spec(spec) -> Study:
         return spec
     source: Path | None = None
     if isinstance(spec, (str, os.PathLike)):
-        file = source = Path(spec)
-        if not file.is_file():
-            raise FileNotFoundError(f"spec: {'a folder, not a file' if file.is_dir() else 'no such file'}: {str(file)!r}")
-        try:
-            with file.open("rb") as fh:
-                data = tomllib.load(fh)
-        except tomllib.TOMLDecodeError as exc:
-            raise FormatError(f"{file}: not a valid TOML file ({exc})") from None
-        except UnicodeDecodeError:
-            raise FormatError(f"{file}: not a TOML file: not UTF-8 text") from None
-        reader = _Reader(str(file))
+        source = Path(spec)
+        data = load_toml(source, name="spec")
+        reader = _Reader(str(source))
     elif isinstance(spec, Mapping):
         data = dict(spec)
         reader = _Reader("spec")
