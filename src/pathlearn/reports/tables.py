@@ -21,6 +21,11 @@ def _cell(ours, paper) -> str:
     return f"{ours_s:>8} ({paper_s:>7})"
 
 
+def _once(values: list) -> list:
+    """``values`` with each one repeating its predecessor blanked (``""``): a table's group shown once."""
+    return ["" if k and v == values[k - 1] else v for k, v in enumerate(values)]
+
+
 def format_table1(ours: dict, paper: dict = TABLE1) -> str:
     """Table 1: the nine criteria for each column of ``ours`` (``without``, ``commands``,
     ``feedforward`` -> criterion -> value), as ``ours (paper)``."""
@@ -43,11 +48,8 @@ def format_table2(rows: list[dict], paper: list[dict] = TABLE2) -> str:
         "Table 2. Cartesian pose error [mm]: ours (paper)",
         f"{'path':<{path_w}} {'speed':>9} {'without feedforward':>20} {'with feedforward':>20}",
     ]
-    previous = None
-    for r in rows:
+    for r, name in zip(rows, _once([r["path"] for r in rows])):
         p = ref.get((r["path"], r["speed_mm_s"]), {})
-        name = r["path"] if r["path"] != previous else ""
-        previous = r["path"]
         lines.append(
             f"{name:<{path_w}} {r['speed_mm_s']:>4} mm/s"
             f"{_cell(r['without_mm'], p.get('without_mm')):>20} {_cell(r['feedforward_mm'], p.get('feedforward_mm')):>20}"
@@ -78,11 +80,9 @@ def format_beyond_paper(rows: list[dict]) -> str:
         "Beyond the paper (a). The paper's paths, Cartesian pose error [mm]: eq. (4) and ours (paper)",
         f"{'':<8} {'path':<{path_w}} {'speed':>9} {'eq. (4)':>20} {'ours':>20}",
     ]
-    previous: tuple = (None, None)
-    for r in rows:
-        table = r["table"] if r["table"] != previous[0] else ""
-        path = r["path"] if (r["table"], r["path"]) != previous else ""
-        previous = (r["table"], r["path"])
+    tables, paths = _once([r["table"] for r in rows]), _once([(r["table"], r["path"]) for r in rows])
+    for r, table, path in zip(rows, tables, paths):
+        path = path and r["path"]
         lines.append(f"{table:<8} {path:<{path_w}} {r['speed_mm_s']:>4} mm/s{_cell(r['eq4_mm'], r['paper_mm']):>20} {_cell(r['ours_mm'], r['paper_mm']):>20}")
     return "\n".join(lines)
 
@@ -117,10 +117,7 @@ def format_true_accuracy(table: dict) -> str:
         f"{'':<8} {'path':<{path_w}} {'speed':>9} {'encoder-learned':>16} {'tracker-learned':>20}",
         f"{'Table 1':<8} {t1['path']:<{path_w}} {t1['speed_mm_s']:>4} mm/s {enc['true_mm']:>16.3f} {trk['true_mm']:>10.3f} ({trk['encoders_mm']:>7.3f})",
     ]
-    previous = None
-    for i, r in enumerate(rows):
-        name = r["path"] if r["path"] != previous else ""
-        previous = r["path"]
+    for i, (r, name) in enumerate(zip(rows, _once([r["path"] for r in rows]))):
         lines.append(
             f"{'Table 2' if i == 0 else '':<8} {name:<{path_w}} {r['speed_mm_s']:>4} mm/s {r['encoder_trained_true_mm']:>16.3f} "
             f"{r['tracker_trained_true_mm']:>10.3f} ({r['tracker_trained_encoders_mm']:>7.3f})"
