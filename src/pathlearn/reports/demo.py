@@ -166,7 +166,7 @@ def true_accuracy(
     *,
     seed: int,
     iterations: int,
-    tracker: dict = TRACKER,
+    tracker: dict | None = None,
     progress=True,
 ) -> TrueAccuracy:
     """Stage 8, the paper's outlook: learn Table 1's circle and the training path from a laser
@@ -174,7 +174,7 @@ def true_accuracy(
     :data:`TRACKER`), fit ours with its static term (:func:`fit_ours`) to the tracker-learned
     training path, remove the tracker and run Table 2's paths with it. Compared in true errors
     with the encoder-learned ``table1``, ``training`` and ``table2``."""
-    kin, settings = robot.kinematics, dict(tracker)
+    kin, settings = robot.kinematics, dict(TRACKER if tracker is None else tracker)
     sensor = LaserTracker(kin, seed=seed, **settings)
 
     def learned(path: LearnedPath) -> LearnedPath:
