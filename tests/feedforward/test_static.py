@@ -268,3 +268,55 @@ def test_auto_fits_the_static_term_to_commands_learned_from_a_sensor(kin, theta_
         Feedforward(n_w=3).fit(w, sensed, model=model)
     with pytest.raises(ValueError, match=r"static: expected None, 'auto' or one of \('none', 'gravity'\), got 'yes'"):
         Feedforward(n_w=3, static="yes").fit(w, u, model=model)
+
+
+def _calibration(kin, theta, offset, n_poses=60, seed=4):
+    """What a noise-free sensor sees at rest at random poses of the r3 bent by ``Y(q) theta + offset``:
+    the encoder TCP minus the link TCP (the static term is the deflection the commands must lead by)."""
+    robot = pl.sim.ManutecR3()
+    q = pl.sensing.calibration_poses(robot, n_poses, seed=seed)
+    bend = np.einsum("njc,jc->nj", gravity_regressor(kin, q), theta) + offset
+    return pl.sensing.StaticDeflection(q, kin.position(q) - kin.position(q - bend), np.full(n_poses, 100))
+
+
+def test_a_calibration_carries_the_static_term_to_poses_the_training_path_never_reached(kin, theta_true):
+    model = _model()
+    offset = np.array([0.0, 2e-4, -1e-4, 0.0, 0.0, 0.0])
+    w = _motion(seed=1, amplitude=0.05)  # one small region around home
+    # learned commands are never exact: 5 urad of noise on them (what eq. 4 leaves of a real robot's)
+    u = _commands(kin, w, theta_true, offset, model) + 5e-6 * np.random.default_rng(0).standard_normal(w.shape)
+    cal = _calibration(kin, theta_true, offset)
+    pose = cal.pose.copy()
+    ff = Feedforward(n_w=3, static="gravity").fit(w, u, model=model, kinematics=kin, deflection=cal)
+    np.testing.assert_array_equal(cal.pose, pose)
+    path_only = Feedforward(n_w=3, static="gravity").fit(w, u, model=model, kinematics=kin)
+    other = _motion(seed=7, amplitude=0.8)  # far from the training path
+    truth = np.asarray(_commands(kin, other, theta_true, offset, model))
+
+    def tcp_miss(ff):
+        """m, the largest TCP distance the static term's error puts the links off (joints as commanded)."""
+        return np.linalg.norm(kin.position(other) - kin.position(other + np.asarray(ff.apply(other)) - truth), axis=1).max()
+
+    # arm joints to 20 urad (a position-only view of the deflection), the TCP to tens of um at
+    # worst; the path alone knows its own region only: half a millimetre off far from it
+    np.testing.assert_allclose(np.asarray(ff.apply(other))[:, :3], truth[:, :3], rtol=0, atol=2e-5)
+    assert tcp_miss(ff) < 40e-6
+    assert tcp_miss(path_only) > 2e-4
+
+
+def test_deflection_turns_auto_on_and_is_refused_without_a_static_term(kin, theta_true):
+    model = _model()
+    w = _motion(n=200)
+    cal = _calibration(kin, theta_true, np.zeros(6), n_poses=10)
+    assert Feedforward(n_w=2).fit(w, w, model=model, kinematics=kin, deflection=cal).static_ == "gravity"
+    with pytest.raises(ValueError, match="deflection: a static calibration is for the static term, which this Feedforward has not \\(static='none'\\)"):
+        Feedforward(n_w=2, static="none").fit(w, w, model=model, deflection=cal)
+    with pytest.raises(TypeError, match="deflection: expected a pathlearn.sensing.StaticDeflection"):
+        Feedforward(n_w=2, static="gravity").fit(w, w, model=model, kinematics=kin, deflection=np.zeros((3, 3)))
+    with pytest.raises(TypeError, match="deflection\\[1\\]: expected a pathlearn.sensing.StaticDeflection"):
+        Feedforward(n_w=2, static="gravity").fit(w, w, model=model, kinematics=kin, deflection=[cal, "file.npz"])
+    with pytest.raises(ValueError, match="deflection: expected a StaticDeflection or a non-empty list"):
+        Feedforward(n_w=2, static="gravity").fit(w, w, model=model, kinematics=kin, deflection=[])
+    five = pl.sensing.StaticDeflection(cal.pose[:, :5], cal.offset, cal.n_samples)
+    with pytest.raises(pl.ShapeError, match="deflection: expected poses of 6 joints like the model, got 5"):
+        Feedforward(n_w=2, static="gravity").fit(w, w, model=model, kinematics=kin, deflection=five)

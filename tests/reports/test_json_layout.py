@@ -1,6 +1,6 @@
 """The demo's JSON is a contract that other programs read: its keys, nesting, types and list
 lengths, as written by the demo on 2026-12-16 (``pathlearn demo --quick --seed 0`` and the full
-demo; ``beyond_the_paper`` added with issue 11, ``true_accuracy`` with issue 12). Keys may be added; renaming or removing one, or
+demo; ``beyond_the_paper`` added with issue 11, ``true_accuracy`` with issue 12, its ``calibration`` later). Keys may be added; renaming or removing one, or
 changing a type, fails here."""
 
 import copy
@@ -92,6 +92,7 @@ SCHEMA = {
             "tracker_learned": {"true_mm": FLOAT, "encoders_mm": FLOAT, "sensed_mm": FLOAT, "iterations": INT, "clock_offset_s": FLOAT, "clock_drift": FLOAT},
         },
         "training": {"path": STR, "true_mm": ListOf(FLOAT)},
+        "calibration": {"rests": INT, "duration_s": FLOAT, "deflection_mm": {"mean": FLOAT, "max": FLOAT}},
         "table2": ListOf(
             {"path": STR, "speed_mm_s": INT, "encoder_trained_true_mm": FLOAT, "tracker_trained_true_mm": FLOAT, "tracker_trained_encoders_mm": FLOAT}, 10
         ),

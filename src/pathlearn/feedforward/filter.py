@@ -428,6 +428,53 @@ def _static_scale(kinematics: Kinematics, gravity: np.ndarray) -> np.ndarray:
     return np.tile(per_link, N_LINKS)
 
 
+def _as_deflections(deflection, n_joints: int) -> list:
+    """``deflection`` (a :class:`~pathlearn.sensing.StaticDeflection` or a list of them) checked, as a list."""
+    from ..sensing import StaticDeflection
+
+    items = _as_paths(deflection)
+    if not items:
+        raise ValueError("deflection: expected a StaticDeflection or a non-empty list of them, got an empty list")
+    for p, item in enumerate(items):
+        name = f"deflection[{p}]" if len(items) > 1 else "deflection"
+        if not isinstance(item, StaticDeflection):
+            raise TypeError(f"{name}: expected a pathlearn.sensing.StaticDeflection (from static_deflection), got {type(item).__name__}")
+        if item.pose.shape[1] != n_joints:
+            raise ShapeError(f"{name}: expected poses of {n_joints} joints like the model, got {item.pose.shape[1]}")
+    return items
+
+
+def _calibrated_prior(deflections: list, kinematics: Kinematics, column_scale: np.ndarray, prior_std: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The static coefficients (scaled like the path fit's, with each joint's offset last) given
+    the rests of a static calibration: per joint the posterior mean (n, 25) and covariance
+    (n, 25, 25) of ``theta`` in ``J(q) delta(q) = FK(q) - p``, ``delta_j = Y_j(q) theta_j + b_j``,
+    every joint at once, around the prior ``N(0, prior_std² I)``; the noise of the offsets is the
+    least-squares residual's (the rests' spread about the model). Also which regressor columns
+    (n, 24) the calibration's poses do not leave at zero."""
+    pose = np.concatenate([d.pose for d in deflections])
+    offset = np.concatenate([d.offset for d in deflections]).ravel()
+    n, m = pose.shape[1], 4 * N_LINKS + 1
+    Y = gravity_regressor(kinematics, pose) / column_scale  # (M, n, 24)
+    basis = np.concatenate([Y, np.ones(Y.shape[:2] + (1,))], axis=2)  # (M, n, 25)
+    J = kinematics.jacobian(pose)[:, :3, :]  # (M, 3, n)
+    A = (J[:, :, :, None] * basis[:, None, :, :]).reshape(3 * pose.shape[0], n * m)
+    coef, _, rank, _ = np.linalg.lstsq(A, offset, rcond=None)
+    rss = float(np.sum((offset - A @ coef) ** 2))
+    sigma = max(np.sqrt(rss / max(A.shape[0] - rank, 1)), LS_FLOOR * max(float(np.sqrt(np.mean(offset**2))), LS_FLOOR))
+    precision = A.T @ A / sigma**2 + np.eye(n * m) / prior_std**2
+    cov = np.linalg.inv(precision)
+    mean = cov @ (A.T @ offset) / sigma**2
+    blocks = np.arange(n * m).reshape(n, m)
+    seen = np.abs(Y).max(axis=0) > _NEGLIGIBLE_STATIC
+    return mean.reshape(n, m), np.stack([cov[np.ix_(b, b)] for b in blocks]), seen
+
+
+def _cov_shape(cov: np.ndarray) -> np.ndarray:
+    """``L`` with ``L L' = cov`` (symmetric, positive semi-definite; eigen-decomposed, robust to rounding)."""
+    lam, vec = np.linalg.eigh(cov)
+    return vec * np.sqrt(np.clip(lam, 0.0, None))
+
+
 def _lookahead(offsets: np.ndarray, roffsets: np.ndarray) -> int:
     """Command samples of future path the taps need: the largest position/force offset, and one
     beyond the largest reversal offset (its speed is a central difference)."""
@@ -892,7 +939,7 @@ class Feedforward:
         scale = 1.0 / (2.0 * self.command_dt_ * float(self.reversal_speed)) if self.r_r_.shape[1] else 0.0
         return self.r_r_, self.reversal_offsets_, scale
 
-    def fit(self, w, u_new, *, model: JointModels, forces=None, current=None, prior_runs=None, kinematics=None) -> Feedforward:
+    def fit(self, w, u_new, *, model: JointModels, forces=None, current=None, prior_runs=None, kinematics=None, deflection=None) -> Feedforward:
         """Estimate ``r_w`` (and ``r_f``) per joint from desired paths and the commands learned for them.
 
         Parameters
@@ -923,6 +970,14 @@ class Feedforward:
             evaluated at the planned positions ``w`` (and at the runs' measured positions for
             ``prior_runs``). The fitted filter keeps it: :meth:`apply`, :meth:`stream` and
             :meth:`save` need nothing more.
+        deflection : pathlearn.sensing.StaticDeflection or a list of them, optional
+            A static calibration (:func:`pathlearn.sensing.static_deflection`: the deflection
+            an external sensor saw at rest over the workspace). The static term's coefficients
+            are first estimated from it (all joints at once, through the Jacobian, around the
+            ``static_prior_std`` prior), and that estimate, mean and covariance, is their prior
+            in the fit to the paths: the term then holds where the calibration's poses were,
+            not only near the training paths. Needs the static term (with ``static="auto"``,
+            giving it turns the term on).
 
         Returns
         -------
@@ -966,7 +1021,7 @@ class Feedforward:
             raise ValueError("n_r: the transient reversal taps need n_r >= 2 (their coefficients sum to zero), got 1")
         n_rev = n_r - 1 if transient and n_r else n_r  # free reversal coefficients
         u_new, sensed = _learned_commands(u_new)
-        static = _static_kind(self.static, sensed=sensed) == "gravity"
+        static = _static_kind(self.static, sensed=sensed or deflection is not None) == "gravity"
         static_prior_std = as_positive("static_prior_std", self.static_prior_std)
         if not isinstance(model, JointModels):
             raise TypeError(f"model: expected JointModels, got {type(model).__name__}")
@@ -981,11 +1036,18 @@ class Feedforward:
             )
         if not static and kinematics is not None and self.static != "auto":
             raise ValueError(f"kinematics: this Feedforward has no static term (static={self.static!r}), so it takes no kinematics; set static='gravity'")
+        if not static and deflection is not None:
+            raise ValueError(
+                f"deflection: a static calibration is for the static term, which this Feedforward has not (static={self.static!r}); set static='gravity'"
+            )
         if not static:
             kinematics = None
+        calibration = None  # the static coefficients' prior from a calibration: mean, covariance, columns seen
         if static:
             kinematics = _static_kinematics(kinematics, model.n_joints)
             column_scale = _static_scale(kinematics, np.asarray(GRAVITY))
+            if deflection is not None:
+                calibration = _calibrated_prior(_as_deflections(deflection, model.n_joints), kinematics, column_scale, static_prior_std)
         ws, us = _as_paths(w), _as_paths(u_new)
         if len(ws) != len(us) or not ws:
             raise ShapeError(f"u_new: expected {len(ws)} paths like w, got {len(us)}")
@@ -1044,11 +1106,21 @@ class Feedforward:
                 if static:
                     y_j = np.concatenate([y[:, j, :] for y in ys])
                     kept = np.abs(y_j).max(axis=0, initial=0.0) > _NEGLIGIBLE_STATIC
-                    phi = np.hstack([phi, y_j[:, kept], np.ones((y_j.shape[0], 1))])
+                    if calibration is not None:  # and the columns the calibration saw
+                        kept |= calibration[2][j]
+                    phi_s = np.hstack([y_j[:, kept], np.ones((y_j.shape[0], 1))])
                     n_s = int(kept.sum()) + 1
-                    variances = np.concatenate([variances, np.full(n_s, static_prior_std**2)])
-                # the prior is centred on (r0, c0): estimate the difference from it
+                    s_centre, s_shape = np.zeros(n_s), static_prior_std * np.eye(n_s)
+                    if calibration is not None:  # around the calibration's estimate, in the shape of its covariance
+                        block = np.append(kept, True)
+                        s_centre, s_shape = calibration[0][j, block], _cov_shape(calibration[1][j][np.ix_(block, block)])
+                    offset_s = phi_s @ s_centre
+                    phi = np.hstack([phi, phi_s @ s_shape])
+                    variances = np.concatenate([variances, np.ones(n_s)])
+                # the prior is centred on (r0, c0, the static centre): estimate the difference from it
                 target = np.concatenate([y[:, j] - x[:, j] for x, y in zip(ws, us)]) - phi[:, :n_w] @ centre
+                if static:
+                    target -= offset_s
                 phi[:, :n_w] = phi[:, :n_w] @ shape
                 if n_r:
                     target -= rev @ c0[j, :n_rev]
@@ -1060,7 +1132,7 @@ class Feedforward:
                     free = c0[j, :n_rev] + theta[n_w + n_fk : n_w + n_fk + n_rev]
                     c[j] = np.append(free, -free.sum()) if transient else free
                 if static:
-                    coef = theta[phi.shape[1] - n_s :]
+                    coef = s_centre + s_shape @ theta[phi.shape[1] - n_s :]
                     r_g[j, kept] = coef[:-1] / column_scale[kept]
                     r_0[j] = coef[-1]
             return r, r_f, c, noise, r_g, r_0

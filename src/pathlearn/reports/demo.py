@@ -20,6 +20,7 @@ from ..identification import JointModels, identify, training_motion
 from ..interfaces import Run
 from ..learning import learn_path, within_limits
 from ..metrics import path_errors
+from ..sensing import calibration_motion, calibration_poses, static_deflection
 from ..sim import LaserTracker, ManutecR3
 from . import experiments as ex
 from ._progress import stage
@@ -51,6 +52,9 @@ TABLE1_SPEED, TRAINING_SPEED = 375, 500
 #: The simulated laser tracker of the true-accuracy stage: 1 kHz, 15 um noise per axis, 2 ms
 #: latency, its clock 0.37 s ahead of the controller's and 50 ppm fast (found again from the data).
 TRACKER = {"rate": 1000.0, "latency": 0.002, "noise_std": 15e-6, "clock_offset": 0.37, "clock_drift": 50e-6}
+#: Rests of the true-accuracy stage's static calibration (random poses within half of each joint's
+#: half range around home, :func:`pathlearn.sensing.calibration_poses`; 0.6 s each).
+CALIBRATION_POSES = 80
 
 
 def identify_model(robot, seed: int) -> tuple[JointModels, Run]:
@@ -79,13 +83,15 @@ def fit_feedforward(training: LearnedPath, model: JointModels) -> Feedforward:
     return Feedforward(n_w=N_W).fit(training.q_des, training.learned.commands, model=model)
 
 
-def fit_ours(training: LearnedPath, model: JointModels, excitation: Run, kinematics=None) -> Feedforward:
+def fit_ours(training: LearnedPath, model: JointModels, excitation: Run, kinematics=None, deflection=None) -> Feedforward:
     """Beyond the paper: ours, ``Feedforward(n_w=N_W, prior="model", n_r=N_R)`` fitted to the same
     training path as :func:`fit_feedforward`, with ``prior_runs=excitation`` (the identification
     run) for the joints the training path does not move; as ``benchmarks/bench_generalization.py``.
     A training path learned from a sensor gives it its static term too (``static="auto"``),
-    which needs the ``kinematics``."""
-    return Feedforward(n_w=N_W, prior="model", n_r=N_R).fit(training.q_des, training.learned, model=model, prior_runs=excitation, kinematics=kinematics)
+    which needs the ``kinematics``; a static calibration (``deflection``) is its prior."""
+    return Feedforward(n_w=N_W, prior="model", n_r=N_R).fit(
+        training.q_des, training.learned, model=model, prior_runs=excitation, kinematics=kinematics, deflection=deflection
+    )
 
 
 def _feedforward_run(robot, ff: Feedforward, q, label: str, limited: list) -> Run:
@@ -171,9 +177,11 @@ def true_accuracy(
 ) -> TrueAccuracy:
     """Stage 8, the paper's outlook: learn Table 1's circle and the training path from a laser
     tracker (``pl.sim.LaserTracker(robot.kinematics, seed=seed, **tracker)``, default
-    :data:`TRACKER`), fit ours with its static term (:func:`fit_ours`) to the tracker-learned
-    training path, remove the tracker and run Table 2's paths with it. Compared in true errors
-    with the encoder-learned ``table1``, ``training`` and ``table2``."""
+    :data:`TRACKER`), measure the gears' deflection with it at :data:`CALIBRATION_POSES` rests
+    (a static calibration, :mod:`pathlearn.sensing.static`), fit ours with its static term
+    (:func:`fit_ours`) to the tracker-learned training path and the calibration, remove the
+    tracker and run Table 2's paths with it. Compared in true errors with the encoder-learned
+    ``table1``, ``training`` and ``table2``."""
     kin, settings = robot.kinematics, dict(TRACKER if tracker is None else tracker)
     sensor = LaserTracker(kin, seed=seed, **settings)
 
@@ -183,7 +191,9 @@ def true_accuracy(
         )
 
     circle, trained = learned(table1.learning), learned(training)
-    ff = fit_ours(trained, model, identification, kinematics=kin)
+    calibration = robot.execute(calibration_motion(robot, calibration_poses(robot, CALIBRATION_POSES, seed=seed)))
+    deflection = static_deflection(sensor.measure(calibration), calibration, kin)
+    ff = fit_ours(trained, model, identification, kinematics=kin, deflection=deflection)
     limited: list[str] = []
     rows = []
     for row in table2:
@@ -197,6 +207,8 @@ def true_accuracy(
         training=trained,
         training_true_mm=tuple(path_errors(kin, trained.q_des, run.true).pose_mean * 1e3 for run in trained.learned.runs),
         feedforward=ff,
+        deflection=deflection,
+        calibration_s=calibration.n_samples * calibration.dt,
         table2=tuple(rows),
         limited=tuple(limited),
     )

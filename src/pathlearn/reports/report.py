@@ -102,7 +102,7 @@ def _beyond_the_paper(demo: DemoResult) -> list[str]:
 def _true_accuracy(demo: DemoResult) -> list[str]:
     """The report's section "True accuracy": learning from a simulated laser tracker, in true errors."""
     truth = demo.true_accuracy.table()
-    t1, tracker = truth["table1"], truth["tracker"]
+    t1, tracker, cal = truth["table1"], truth["tracker"], truth["calibration"]
     learned, encoder = t1["tracker_learned"], t1["encoder_learned"]
     return [
         "## True accuracy: learning from a laser tracker",
@@ -121,10 +121,16 @@ def _true_accuracy(demo: DemoResult) -> list[str]:
         f"{learned['iterations']} iterations; the clock found: offset {learned['clock_offset_s']:.6f} s, drift "
         f"{learned['clock_drift'] * 1e6:.1f} ppm.",
         f"- The training path ({truth['training']['path']}) learned from the tracker: {truth['training']['true_mm'][0]:.3f} -> "
-        f"{truth['training']['true_mm'][demo.true_accuracy.training.learned.best_iteration]:.3f} mm true (its best run). Ours with its static term (the gears' deflection under gravity as a "
-        'function of the planned pose, `Feedforward(static="auto")`) is fitted to it; then the tracker is removed and '
-        "Table 2's paths run with the feedforward alone (the paper's feedforward, eq. 4 trained on encoder-learned commands, "
-        "beside):",
+        f"{truth['training']['true_mm'][demo.true_accuracy.training.learned.best_iteration]:.3f} mm true (its best run).",
+        f"- A static calibration with the same tracker: the robot rests at {cal['rests']} random poses "
+        f"(`pl.sensing.calibration_poses`, `calibration_motion`; {cal['duration_s']:.0f} s), where the encoder TCP and the "
+        f"tracker's differ by the gears' deflection alone ({cal['deflection_mm']['mean']:.3f} mm on average, up to "
+        f"{cal['deflection_mm']['max']:.3f} mm; `pl.sensing.static_deflection`).",
+        "",
+        'Ours with its static term (the gears\' deflection under gravity as a function of the planned pose, `Feedforward(static="auto")`) '
+        "is fitted to the training path, the calibration its static term's prior (`fit(..., deflection=)`: one path alone "
+        "determines the deflection near its own poses only); then the tracker is removed and Table 2's paths run with the "
+        "feedforward alone (the paper's feedforward, eq. 4 trained on encoder-learned commands, beside):",
         "",
         "```",
         format_true_accuracy(truth),

@@ -19,6 +19,7 @@ from ..interfaces import Run
 from ..kinematics import Kinematics
 from ..learning import LearnResult
 from ..metrics import PathErrors
+from ..sensing import StaticDeflection
 from .contact_setup import FIGURE7_TESTS
 
 #: Table 1's columns, in the paper's order.
@@ -420,7 +421,10 @@ class TrueAccuracy:
         commands (Table 1's own) and with the tracker-learned ones
     training : LearnedPath, the feedforward's training path learned from the tracker
     training_true_mm : tuple of float mm, the true mean pose error of each of its executions
-    feedforward : Feedforward, ours with its static term fitted to ``training``
+    feedforward : Feedforward, ours with its static term fitted to ``training`` and ``deflection``
+    deflection : pathlearn.sensing.StaticDeflection, the static calibration: the tracker's view of
+        the gears' deflection at the rests of a calibration motion
+    calibration_s : float s, how long the calibration motion took
     table2 : tuple of TrueAccuracyRow
     limited : tuple of str, what :func:`pathlearn.learning.within_limits` did to its commands
     """
@@ -432,6 +436,8 @@ class TrueAccuracy:
     training: LearnedPath
     training_true_mm: tuple[float, ...]
     feedforward: Feedforward
+    deflection: StaticDeflection
+    calibration_s: float
     table2: tuple[TrueAccuracyRow, ...]
     limited: tuple[str, ...]
 
@@ -459,6 +465,14 @@ class TrueAccuracy:
             "training": {
                 "path": f"{self.training.name} at {self.training.speed_mm_s} mm/s",
                 "true_mm": list(self.training_true_mm),
+            },
+            "calibration": {
+                "rests": self.deflection.n_rests,
+                "duration_s": float(self.calibration_s),
+                "deflection_mm": {
+                    "mean": float(np.mean(np.linalg.norm(self.deflection.offset, axis=1))) * 1e3,
+                    "max": float(np.max(np.linalg.norm(self.deflection.offset, axis=1))) * 1e3,
+                },
             },
             "table2": [row.table() for row in self.table2],
             "limited": list(self.limited),
