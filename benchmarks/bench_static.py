@@ -2,7 +2,7 @@
 (link-side) errors: prints, asserts nothing.
 
     PYTHONPATH=src python benchmarks/bench_static.py [--seed 0] [--iterations 20] [--prior-std 7e-5]
-                                                     [--no-ideal] [--validation]
+                                                     [--calibration 80] [--no-ideal] [--validation]
 
 Issue 12's goal: a feedforward trained on one path learned from an external sensor, the sensor
 removed, gives every Table 2 path a true mean pose error <= 0.2 mm. As the demo
@@ -15,7 +15,9 @@ simulator's true link positions as ``measured``; no noise, no clock, every joint
 each: ``ours``, ``pl.Feedforward(n_w=7, prior="model", n_r=11)`` with ``prior_runs=`` the
 identification run (``demo.fit_ours``), without a static term and with ``static="gravity"`` (each
 joint's 24 coefficients on the gravity regressor) at each ``--prior-std`` (``static_prior_std``,
-rad). A variant with one set of link parameters shared by the joints and one compliance per joint
+rad), and with that and a static calibration (``--calibration`` rests at random poses,
+``pl.sensing.calibration_poses(robot, n, seed=seed)``, seen by the same sensor:
+``pl.sensing.static_deflection``, given to ``fit(..., deflection=)``; 0 skips it). A variant with one set of link parameters shared by the joints and one compliance per joint
 (fitted by alternating least squares) was tried: it recovers the stiffness ratios from clean
 static data, but on the tracker-learned commands it was worse on the validation paths (mean 0.140
 against 0.118 mm at 7e-5: the dynamic deflection left in the learned commands follows the same
@@ -98,6 +100,7 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--iterations", type=int, default=20)
     parser.add_argument("--prior-std", default="7e-5", help="comma-separated static_prior_std values, rad")
+    parser.add_argument("--calibration", type=int, default=demo.CALIBRATION_POSES, help="rests of the static calibration (0: none)")
     parser.add_argument("--no-ideal", action="store_true", help="skip the learning from the ideal sensor (the true joints)")
     parser.add_argument("--validation", action="store_true", help="also the validation paths that chose static_prior_std")
     args = parser.parse_args(argv)
@@ -127,9 +130,20 @@ def main(argv=None) -> int:
             f"  learned from the {tag}: true {pose(q_train, best.true):.3f} mm (first run {pose(q_train, result.runs[0].true):.3f} mm), encoders {pose(q_train, best.measured):.3f} mm"
         )
 
-    def fit(commands, kind="none", std=7e-5):
+    def fit(commands, kind="none", std=7e-5, deflection=None):
         ff = pl.Feedforward(n_w=demo.N_W, prior="model", n_r=demo.N_R, static=kind, static_prior_std=std)
-        return ff.fit(q_train, commands, model=model, prior_runs=identification, **({} if kind == "none" else {"kinematics": kin}))
+        extra = {} if kind == "none" else {"kinematics": kin, "deflection": deflection}
+        return ff.fit(q_train, commands, model=model, prior_runs=identification, **extra)
+
+    calibrations = {}
+    if args.calibration:
+        run = robot.execute(pl.sensing.calibration_motion(robot, pl.sensing.calibration_poses(robot, args.calibration, seed=args.seed)))
+        views = {"tracker": sensors["tracker"].measure(run)}
+        if "ideal" in learned:  # the true TCP at every row, on the controller's clock
+            views["ideal"] = pl.TcpMeasurement(np.arange(run.n_samples) * run.dt, kin.position(np.asarray(run.true)))
+        for tag, view in views.items():  # the ideal view has one sample per row: rows from their neighbours
+            calibrations[tag] = pl.sensing.static_deflection(view, run, kin, **({"window": 3 * run.dt} if tag == "ideal" else {}))
+        print(f"  static calibration: {calibrations['tracker'].n_rests} rests in {run.n_samples * run.dt:.0f} s")
 
     columns: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     statics = {}
@@ -143,6 +157,11 @@ def main(argv=None) -> int:
                 name = f"ours + {KINDS[kind]} {std:g}, {tag}-learned"
                 columns[name] = errors(robot, ff, paths)
                 statics[name] = ff
+                if tag in calibrations:
+                    ff = fit(commands, kind, std, calibrations[tag])
+                    name = f"ours + {KINDS[kind]} {std:g} + calibration, {tag}-learned"
+                    columns[name] = errors(robot, ff, paths)
+                    statics[name] = ff
     print(f"  learning and Table 2's runs took {time.perf_counter() - t0:.0f} s")
 
     names = list(columns)
