@@ -47,7 +47,9 @@ constant ``b_j`` are estimated with the other coefficients, and the term then ca
 deflection to paths the filter was never trained on, where gravity loads the gears differently,
 as far as the training paths determine it: one path leaves many combinations of the link
 parameters open, and a zero prior keeps them small (see ``static_prior_std``; on the simulated
-r3, ``benchmarks/bench_static.py``). Learned from encoder errors alone (the paper's setting)
+r3, ``benchmarks/bench_static.py``). A static calibration, the sensor's view of the deflection at
+rests over the workspace (:mod:`pathlearn.sensing.static`, ``fit(..., deflection=)``), determines
+them where its poses were: its estimate is then the prior. Learned from encoder errors alone (the paper's setting)
 there is nothing static to learn: the encoders read the motors, which do not see the deflection.
 """
 
