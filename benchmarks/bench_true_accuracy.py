@@ -6,7 +6,9 @@ For each seed, on the simulated r3 (15 kg) as ``pathlearn demo`` (its stage func
 model is identified at 16 ms; Table 1's circle and the training path (Table 2's first path at
 500 mm/s) are learned from a simulated laser tracker (``pl.sim.LaserTracker``); ours with its
 static term (``Feedforward(n_w=7, prior="model", n_r=11)``, ``static="auto"``) is fitted to the
-tracker-learned training path; the tracker is removed and Table 2's ten rows run with it. Two
+tracker-learned training path, with the same tracker's static calibration as its static term's
+prior (``demo.CALIBRATION_POSES`` rests, ``pl.sensing.static_deflection``); the tracker is removed
+and Table 2's ten rows run with it. Two
 trackers: the demo's (1 kHz, 15 um, 2 ms latency, clock 0.37 s ahead and 50 ppm fast) and a hard
 one (5 ms latency, 1 % dropouts in bursts, 200 ppm drift). Every figure is the TRUE mean
 Cartesian pose error (link side, mm); the encoder-learned commands and the paper's feedforward
