@@ -168,3 +168,23 @@ def test_moves_of_any_size_keep_the_sampled_speed_and_acceleration_within_the_sh
     q = np.asarray(calibration_motion(robot, poses, dwell=0.1, speed_fraction=0.8))
     assert np.all(np.abs(np.diff(q, axis=0)) / robot.dt <= 0.8 * R3_LIMITS.speed * (1 + 1e-9))
     assert np.all(np.abs(np.diff(q, 2, axis=0)) / robot.dt**2 <= 0.8 * R3_LIMITS.acceleration * (1 + 1e-9))
+
+
+def test_without_a_home_the_poses_centre_on_the_middle_of_the_limits():
+    limits = pl.JointLimits(position_min=[-1.0, 0.0, 2.0], position_max=[1.0, 2.0, 3.0], speed=[1.0] * 3, acceleration=[5.0] * 3)
+    robot = pl.sim.LinearPlant(np.tile([0.5, 0.5], (3, 1)), limits=limits)
+    poses = calibration_poses(robot, 2000, spread=0.8, seed=0)
+    np.testing.assert_allclose(poses.mean(axis=0), [0.0, 1.0, 2.5], atol=0.03)
+    assert np.all(np.abs(poses - [0.0, 1.0, 2.5]) <= 0.8 * np.array([1.0, 1.0, 0.5]) + 1e-12)
+
+
+@pytest.mark.parametrize("dt", [0.004, 0.012])
+def test_other_command_periods_settle_and_average_in_seconds(r3_kinematics, dt):
+    robot = pl.sim.LinearPlant(np.tile([0.2, 0.5, 0.3], (6, 1)), n_t=2, dt=dt, limits=R3_LIMITS)
+    poses = calibration_poses(robot, 5, seed=1)
+    run = bent(robot.execute(calibration_motion(robot, poses, dwell=0.8)))
+    found = static_deflection(pl.sim.LaserTracker(r3_kinematics, noise_std=0.0).measure(run), run, r3_kinematics, settle=0.4, window=3 * dt)
+    assert found.n_rests == 5
+    assert np.all(np.abs(found.n_samples * dt - 0.4) <= 2 * dt)  # rows from 0.4 s after the stop to the end of the 0.8 s rest
+    expected = r3_kinematics.position(poses) - r3_kinematics.position(poses - deflection_of(poses))
+    np.testing.assert_allclose(found.offset, expected, rtol=0, atol=2e-7)  # 0.2 um of a millimetre: the resampling
