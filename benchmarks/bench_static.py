@@ -23,7 +23,8 @@ static data, but on the tracker-learned commands it was worse on the validation 
 against 0.118 mm at 7e-5: the dynamic deflection left in the learned commands follows the same
 phase as the gravity regressor on one path) and was not kept.
 
-Each is applied to Table 2's ten paths (commands brought inside the limits as the demo does) and
+Each is applied to Table 2's ten paths (and, with a calibration, to the suite's 15 kg test paths
+of ``pathlearn.reports.generalization``: other shapes, speeds and regions) (commands brought inside the limits as the demo does) and
 executed on the plain robot; the figure is ``pl.metrics.path_errors(kin, q_des, run.true)
 .pose.mean()`` in mm. For reference: ours fitted to ENCODER-learned commands (Table 2 today);
 the encoder-side errors of the runs with the static term (expected near the gears' deflection,
@@ -82,11 +83,11 @@ def errors(robot, ff, paths) -> tuple[np.ndarray, np.ndarray]:
     return 1e3 * np.array(out).T
 
 
-def validation_errors(ff, kin) -> np.ndarray:
-    """Mean true pose error (mm) of ``ff`` on each validation path of the suite with the training payload."""
+def validation_errors(ff, kin, group: str = "validation") -> np.ndarray:
+    """Mean true pose error (mm) of ``ff`` on each path of the suite's ``group`` with the training payload."""
     out = []
     for i, case in enumerate(SUITE):
-        if case.group != "validation" or case.payload != TRAIN_PAYLOAD:
+        if case.group != group or case.payload != TRAIN_PAYLOAD:
             continue
         robot = robot_for(i, 0, case.payload)
         q = joints_of(case, robot)
@@ -193,6 +194,24 @@ def main(argv=None) -> int:
 
         cells = [off(hold + (pl.kinematics.gravity_regressor(kin, q[0]) * ff.r_g_).sum(axis=1) + ff.r_0_) for ff in statics.values()]
         print(f"  {name[:52]:<52} {'':4} {off(hold):6.3f} " + " ".join(f"{x:6.3f}" for x in cells))
+
+    if calibrations:
+        names = [case.shape for case in SUITE if case.group == "test" and case.payload == TRAIN_PAYLOAD]
+        print(f"\nthe suite's {TRAIN_PAYLOAD:g} kg test paths (other shapes, speeds, regions), TRUE mean pose error, mm:")
+        cells = {}
+        for tag, result in learned.items():
+            commands = np.asarray(result.commands)
+            cells[f"{tag}-learned, ours"] = validation_errors(fit(commands), kin, "test")
+            cells[f"{tag}-learned, + static"] = validation_errors(fit(commands, "gravity", stds[0]), kin, "test")
+            cells[f"{tag}-learned, + static + calibration"] = validation_errors(fit(commands, "gravity", stds[0], calibrations[tag]), kin, "test")
+        labels = list(cells)
+        print(f"  {'path':<44} " + " ".join(f"{f'[{k}]':>6}" for k in range(len(labels))))
+        for i, name in enumerate(names):
+            print(f"  {name[:44]:<44} " + " ".join(f"{cells[c][i]:6.3f}" for c in labels))
+        print(f"  {'worst':<44} " + " ".join(f"{cells[c].max():6.3f}" for c in labels))
+        print(f"  {'mean':<44} " + " ".join(f"{cells[c].mean():6.3f}" for c in labels))
+        for k, c in enumerate(labels):
+            print(f"  [{k}] {c}")
 
     if args.validation:
         print(f"\nchoosing static_prior_std: mean (worst) TRUE pose error, mm, on the suite's {TRAIN_PAYLOAD:g} kg validation paths")
