@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..kinematics.gravity import static_term
 from . import plots
 from .paper import PAPER
 from .results import DemoResult
@@ -20,6 +21,7 @@ FIGURES = {
     "figure7": "fig7_sensed_minus_measured.png",
     "beyond_the_paper": "beyond_the_paper_test_paths.png",
     "true_accuracy": "true_accuracy_along_circle.png",
+    "static_calibration": "static_calibration.png",
 }
 
 
@@ -76,4 +78,15 @@ def write_figures(demo: DemoResult, out: Path) -> list[Path]:
     }
     ax = plots.plot_error_along_path(errors, dt, ax=plots.axes(), title="True accuracy: Table 1's circle learned from the encoders and from a laser tracker")
     plots.save(ax, out / FIGURES["true_accuracy"])
+
+    ff, rests = truth.feedforward, truth.deflection
+    static = static_term(ff.kinematics_, rests.pose, ff.r_g_, ff.r_0_, ff.gravity_)
+    predicted = demo.kinematics.position(rests.pose) - demo.kinematics.position(rests.pose - static)
+    ax = plots.plot_static_calibration(
+        1e3 * np.linalg.norm(rests.offset, axis=1),
+        1e3 * np.linalg.norm(rests.offset - predicted, axis=1),
+        ax=plots.axes(),
+        title=f"Static calibration: the laser tracker at {rests.n_rests} rests, and what the static term leaves",
+    )
+    plots.save(ax, out / FIGURES["static_calibration"])
     return [out / name for name in FIGURES.values()]

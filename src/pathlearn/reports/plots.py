@@ -131,6 +131,17 @@ def plot_figure7(angle, curves: dict, *, ax=None, title=None):
     )
 
 
+def plot_static_calibration(deflection_mm, residual_mm, *, ax=None, title=None):
+    """A static calibration's rests, sorted by their deflection: the deflection the sensor saw at
+    each (mm) and what the feedforward's static term leaves of it (mm), log scale."""
+    ax = _axes(ax)
+    order = np.argsort(deflection_mm)
+    x = np.arange(1, len(order) + 1)
+    ax.semilogy(x, np.asarray(deflection_mm)[order], "o", ms=3, label="deflection seen at rest (encoders' TCP - sensor's)")
+    ax.semilogy(x, np.asarray(residual_mm)[order], "o", ms=3, label="left by the static term")
+    return _finish(ax, "rest (sorted by its deflection)", "TCP distance [mm]", title or "Static calibration")
+
+
 def save(ax, path) -> None:
     """Write the figure of ``ax`` as PNG (120 dpi)."""
     ax.figure.savefig(path, dpi=120)

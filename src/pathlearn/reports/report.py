@@ -138,6 +138,8 @@ def _true_accuracy(demo: DemoResult) -> list[str]:
         "",
         f"![True accuracy]({FIGURES['true_accuracy']})",
         "",
+        f"![Static calibration]({FIGURES['static_calibration']})",
+        "",
     ]
 
 
