@@ -10,6 +10,6 @@ commands learned from an external sensor that sees it. ``apply`` corrects a whol
 ``stream`` gives the online filter.
 """
 
-from .filter import FORMAT_VERSION, PRIORS, STATICS, Feedforward, FeedforwardStream, StreamState, model_bandwidth, preview_inverse
+from .filter import DIRECTIONS, FORMAT_VERSION, PRIORS, STATICS, Feedforward, FeedforwardStream, StreamState, model_bandwidth, preview_inverse
 
-__all__ = ["FORMAT_VERSION", "PRIORS", "STATICS", "Feedforward", "FeedforwardStream", "StreamState", "model_bandwidth", "preview_inverse"]
+__all__ = ["DIRECTIONS", "FORMAT_VERSION", "PRIORS", "STATICS", "Feedforward", "FeedforwardStream", "StreamState", "model_bandwidth", "preview_inverse"]

@@ -26,8 +26,9 @@ joint); ``n_r > 0`` adds per joint the *reversal* taps
 .. math:: \\sum_{i=1}^{n_r} r_{ri}\\,\\overline{\\tanh(v(k + s\\,(n_t + 3 - i)) / v_r)}
 
 on the planned joint speed ``v`` (central differences of ``w``, the path held at both ends),
-each averaged over ``2 s + 1`` command samples centred on its tap: the friction that changes sign
-when a joint reverses, the residual eq. (4) leaves on the simulated r3 (see
+each averaged over ``2 s + 1`` command samples centred on its tap (with ``direction="held"`` the
+joint's direction of motion held through its stops instead of ``tanh(v / v_r)``, which is 0 at
+rest): the friction that changes sign when a joint reverses, the residual eq. (4) leaves on the simulated r3 (see
 ``benchmarks/bench_generalization.py``). By default (``reversal="transient"``) their coefficients
 sum to zero: while a joint keeps its direction every tap sees the same sign and they add nothing,
 and a reversal's correction ends once the reversal is older than the oldest tap. They are stored
@@ -68,7 +69,18 @@ from ..interfaces import TimeSeries
 from ..kinematics import GRAVITY, Kinematics
 from ..kinematics.gravity import N_LINKS, gravity_regressor, lever_bound, static_term
 
-__all__ = ["Feedforward", "FeedforwardStream", "StreamState", "FORMAT_VERSION", "PRIORS", "REVERSALS", "STATICS", "model_bandwidth", "preview_inverse"]
+__all__ = [
+    "Feedforward",
+    "FeedforwardStream",
+    "StreamState",
+    "FORMAT_VERSION",
+    "PRIORS",
+    "REVERSALS",
+    "DIRECTIONS",
+    "STATICS",
+    "model_bandwidth",
+    "preview_inverse",
+]
 
 #: Version of the saved layout; :meth:`Feedforward.load` reads this one, version 3 (no static
 #: term), version 2 (no reversal taps either) and version 1 (eq. 4 only).
@@ -80,6 +92,9 @@ PRIORS = ("zero", "model")
 #: How the reversal taps are fitted: their coefficients summing to zero (a correction that dies out
 #: once the reversal has left the window) or free (a ``sign(v)`` offset that stays; round 1).
 REVERSALS = ("transient", "level")
+#: What the reversal taps read: the sign of the planned speed (``tanh(v / v_r)``, 0 at rest: a stop
+#: is half a reversal) or the joint's held direction of motion (a stop is no reversal).
+DIRECTIONS = ("speed", "held")
 #: Model samples the reversal taps reach beyond the dead time (the newest is ``n_t + _REVERSAL_LEAD``).
 _REVERSAL_LEAD = 2
 #: The preview inverse's band ends where the joint's normalised model response falls below this
@@ -119,7 +134,47 @@ def _held(w, t, newest, j):
 
 
 @njit(cache=True)
-def _emit(w, f, k, newest, r, rf, offsets, current, rr, roffsets, rscale, s, out):
+def _direction_update(w, d, n, rscale):
+    """Held directions of motion (see :func:`_directions`) on the rings ``w`` (positions) and
+    ``d`` (directions) once sample ``n`` has arrived: sample ``n - 1``'s final (its central
+    difference now known), sample ``n``'s as if the path were held after it (replaced when
+    ``n + 1`` arrives). Offline and streaming filters both call this, so they agree exactly."""
+    size, dsize = w.shape[0], d.shape[0]
+    for j in range(w.shape[1]):
+        for t in range(max(n - 1, 0), n + 1):
+            before = d[(t - 1) % dsize, j] if t > 0 else 0.0
+            change = w[min(t + 1, n) % size, j] - w[max(t - 1, 0) % size, j]
+            d[t % dsize, j] = (1.0 if change > 0 else -1.0) if abs(change) * rscale > 1.0 else before
+
+
+@njit(cache=True)
+def _directions(w, rscale):
+    """(N, n_joints): per joint the held direction of motion of the path ``w`` (N, n_joints):
+    the sign of its central difference ``w(t + 1) - w(t - 1)`` (the path held at both ends)
+    where the planned speed exceeds ``v_r`` (``|difference| rscale > 1``, ``rscale = 1 / (2 dt v_r)``),
+    else the previous sample's; 0 before the first motion."""
+    d = np.zeros_like(w)
+    for n in range(w.shape[0]):
+        _direction_update(w, d, n, rscale)
+    return d
+
+
+@njit(cache=True)
+def _reversal_sign(w, d, t, newest, j, rscale):
+    """The sign a reversal tap reads at sample ``t``: ``tanh(rscale (w(t + 1) - w(t - 1)))``
+    (``d`` has no rows), or the held direction of motion from the ring ``d`` (0 before the
+    start, the last one after ``newest``)."""
+    if d.shape[0] == 0:
+        return np.tanh(rscale * (_held(w, t + 1, newest, j) - _held(w, t - 1, newest, j)))
+    if t < 0:
+        return 0.0
+    if t > newest:
+        t = newest
+    return d[t % d.shape[0], j]
+
+
+@njit(cache=True)
+def _emit(w, f, k, newest, r, rf, offsets, current, rr, roffsets, rscale, s, out, d):
     """Command row ``k`` from buffers ``w`` (positions), ``f`` (predicted forces) and ``s`` (the
     static term) holding sample ``t`` at row ``t % len(buffer)``, samples after ``newest``
     replaced by ``newest`` (held), and the current force row ``current`` (n_joints,). The one
@@ -127,14 +182,16 @@ def _emit(w, f, k, newest, r, rf, offsets, current, rr, roffsets, rscale, s, out
     taps (``rf`` has no columns) it is eq. (4), and zero forces add exact zeros; without reversal
     taps (``rr`` has no columns) and without a static term (``s`` has no columns) nothing else is
     added. A reversal tap at offset ``o`` adds ``rr * tanh(rscale (w(t + 1) - w(t - 1)))`` at
-    ``t = k + o``, the path held at both ends; the static term ``s(k)`` is added last."""
+    ``t = k + o``, the path held at both ends, or with held directions (``d``, the ring of
+    :func:`_direction_update`, has rows) ``rr`` times the direction held at ``t``; the static
+    term ``s(k)`` is added last."""
     size, fsize, ssize = w.shape[0], f.shape[0], s.shape[0]
     for j in range(r.shape[0]):
         wk = w[k % size, j]
         acc = wk
         for i in range(rr.shape[1]):
             t = k + roffsets[j, i]
-            acc += rr[j, i] * np.tanh(rscale * (_held(w, t + 1, newest, j) - _held(w, t - 1, newest, j)))
+            acc += rr[j, i] * _reversal_sign(w, d, t, newest, j, rscale)
         for i in range(r.shape[1]):
             t = k + offsets[j, i]
             if t > newest:
@@ -151,19 +208,21 @@ def _emit(w, f, k, newest, r, rf, offsets, current, rr, roffsets, rscale, s, out
 
 
 @njit(cache=True)
-def _apply(w, f, current, r, rf, offsets, rr, roffsets, rscale, s):
+def _apply(w, f, current, r, rf, offsets, rr, roffsets, rscale, s, held):
     out = np.empty_like(w)
+    d = _directions(w, rscale) if held else np.zeros((0, w.shape[1]))
     for k in range(w.shape[0]):
-        _emit(w, f, k, w.shape[0] - 1, r, rf, offsets, current[k], rr, roffsets, rscale, s, out[k])
+        _emit(w, f, k, w.shape[0] - 1, r, rf, offsets, current[k], rr, roffsets, rscale, s, out[k], d)
     return out
 
 
 @njit(cache=True)
-def _push(ring, fring, sring, count, chunk, fchunk, schunk, current, use_current, r, rf, offsets, rr, roffsets, rscale, lookahead, out):
+def _push(ring, fring, sring, count, chunk, fchunk, schunk, current, use_current, r, rf, offsets, rr, roffsets, rscale, lookahead, out, dring):
     """Append ``chunk`` rows (and ``fchunk`` forces when there are force taps, ``schunk`` static
     terms when there is one) to the ring buffers (``count`` samples so far); write every command
     whose lookahead has arrived to ``out``, its current force from ``current`` (one row per
-    command) if ``use_current`` else the predicted force of its own sample; return how many."""
+    command) if ``use_current`` else the predicted force of its own sample; return how many.
+    With held directions (``dring`` has rows) they are updated as each sample arrives."""
     size, fsize, ssize = ring.shape[0], fring.shape[0], sring.shape[0]
     n_out = 0
     for t in range(chunk.shape[0]):
@@ -176,10 +235,12 @@ def _push(ring, fring, sring, count, chunk, fchunk, schunk, current, use_current
         if sring.shape[1] > 0:
             for j in range(ring.shape[1]):
                 sring[newest % ssize, j] = schunk[t, j]
+        if dring.shape[0] > 0:
+            _direction_update(ring, dring, newest, rscale)
         k = newest - lookahead
         if k >= 0:
             cur = current[n_out] if use_current else fring[k % fsize]
-            _emit(ring, fring, k, newest, r, rf, offsets, cur, rr, roffsets, rscale, sring, out[n_out])
+            _emit(ring, fring, k, newest, r, rf, offsets, cur, rr, roffsets, rscale, sring, out[n_out], dring)
             n_out += 1
     return n_out
 
@@ -199,6 +260,9 @@ class StreamState:
         (None: ``len(buffer) - 1``, a filter without past taps)
     static : (lookahead + 1, n_joints) rad or None, read-only, the static term of the recent
         samples alike (None without a static term)
+    directions : (len(buffer), n_joints) or None, read-only, the held direction of motion
+        (+1, -1 or 0) of the samples in ``buffer``, at the same rows (None unless the reversal
+        taps read held directions, ``Feedforward(direction="held")``)
     """
 
     buffer: np.ndarray
@@ -206,10 +270,11 @@ class StreamState:
     forces: np.ndarray | None = None
     lookahead: int | None = None
     static: np.ndarray | None = None
+    directions: np.ndarray | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "buffer", readonly(self.buffer))
-        for name in ("forces", "static"):
+        for name in ("forces", "static", "directions"):
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, readonly(getattr(self, name)))
 
@@ -237,16 +302,19 @@ class FeedforwardStream:
     def __init__(self, r: np.ndarray, r_f: np.ndarray, offsets: np.ndarray, command_dt: float, reversal=None, static=None):
         self._r, self._rf, self._offsets = r, r_f, offsets
         n = r.shape[0]
-        # reversal taps: (coefficients, offsets, 1 / (2 dt v_r)); none: empty arrays
+        # reversal taps: (coefficients, offsets, 1 / (2 dt v_r), held directions); none: empty arrays
         if reversal is None:
-            reversal = (np.zeros((n, 0)), np.zeros((n, 0), dtype=np.int64), 0.0)
+            reversal = (np.zeros((n, 0)), np.zeros((n, 0), dtype=np.int64), 0.0, False)
         self._rr: np.ndarray = reversal[0]
         self._roffsets: np.ndarray = reversal[1]
         self._rscale: float = float(reversal[2])
+        self._held: bool = bool(reversal[3]) and self._rr.shape[1] > 0
         self.command_dt = command_dt
         self.lookahead = _lookahead(offsets, self._roffsets)
         past = max(0, 1 - int(self._roffsets.min())) if self._roffsets.size else 0
         self._ring = np.zeros((self.lookahead + 1 + past, n))
+        # the held directions of motion of the samples in _ring (no rows: the taps read tanh of the speed)
+        self._dring = np.zeros((self._ring.shape[0] if self._held else 0, n))
         self._fring = np.zeros((self.lookahead + 1, n) if self.n_f else (1, n))
         # static term: (kinematics, r_g, r_0, gravity) of static_term, or None
         self._static = static
@@ -265,7 +333,14 @@ class FeedforwardStream:
 
     @property
     def state(self) -> StreamState:
-        return StreamState(self._ring, self._count, self._fring if self.n_f else None, self.lookahead, self._sring if self._static is not None else None)
+        return StreamState(
+            self._ring,
+            self._count,
+            self._fring if self.n_f else None,
+            self.lookahead,
+            self._sring if self._static is not None else None,
+            self._dring if self._held else None,
+        )
 
     def completes(self, n_samples: int) -> int:
         """How many commands the next ``n_samples`` samples complete (rows ``current`` must have)."""
@@ -275,6 +350,7 @@ class FeedforwardStream:
     def reset(self) -> None:
         """Forget the path so far (start a new one)."""
         self._ring[:] = 0.0
+        self._dring[:] = 0.0
         self._fring[:] = 0.0
         self._sring[:] = 0.0
         self._count = 0
@@ -345,6 +421,7 @@ class FeedforwardStream:
             self._rscale,
             self.lookahead,
             out,
+            self._dring,
         )
 
     def process(self, chunk, forces=None, *, current=None) -> np.ndarray:
@@ -378,7 +455,20 @@ class FeedforwardStream:
         for row, k in enumerate(range(first, self._count)):
             c = cur[row] if use else self._fring[k % self._fring.shape[0]]
             _emit(
-                self._ring, self._fring, k, self._count - 1, self._r, self._rf, self._offsets, c, self._rr, self._roffsets, self._rscale, self._sring, out[row]
+                self._ring,
+                self._fring,
+                k,
+                self._count - 1,
+                self._r,
+                self._rf,
+                self._offsets,
+                c,
+                self._rr,
+                self._roffsets,
+                self._rscale,
+                self._sring,
+                out[row],
+                self._dring,
             )
         self.reset()
         return out
@@ -590,13 +680,17 @@ def _reversal_signs(x: np.ndarray, scale: float) -> np.ndarray:
     return np.tanh(scale * (_held_path(x, t + 1) - _held_path(x, t - 1)))
 
 
-def _reversal_regressors(x: np.ndarray, taps: np.ndarray, stride: int, scale: float) -> np.ndarray:
+def _reversal_regressors(x: np.ndarray, taps: np.ndarray, stride: int, scale: float, held: bool = False) -> np.ndarray:
     """(N, n_r): the speed sign of ``x`` at ``k + tap``, averaged over ``2 stride + 1`` samples,
-    the path held at both ends (beyond them the sign is 0)."""
+    the path held at both ends (beyond them the sign is 0); with ``held`` the held direction of
+    motion of :func:`_directions` instead (0 before the start, the last one after the end)."""
     n = x.shape[0]
     lo, hi = int(taps.min()) - stride, int(taps.max()) + stride
     t = np.arange(lo, n + hi)  # every sample a window can reach
-    signs = np.tanh(scale * (_held_path(x, t + 1) - _held_path(x, t - 1)))
+    if held:
+        signs = np.where(t < 0, 0.0, _directions(np.ascontiguousarray(x, dtype=float)[:, None], scale)[np.clip(t, 0, n - 1), 0])
+    else:
+        signs = np.tanh(scale * (_held_path(x, t + 1) - _held_path(x, t - 1)))
     k = np.arange(n)[:, None, None] + taps[None, :, None] + np.arange(-stride, stride + 1)[None, None, :]
     return signs[k - lo].mean(axis=2)
 
@@ -652,7 +746,15 @@ class Feedforward:
         steady friction away). ``"level"`` (round 1): free coefficients, whose sum stays as an
         offset ``sum(r_r) sign(v)`` at every speed; on paths slower than the training path that
         offset made ours worse than eq. (4) (``benchmarks/bench_generalization.py``).
-    static : ``"auto"`` (default), None or ``"none"`` (the paper), or ``"gravity"``
+    direction : ``"speed"`` (default) or ``"held"``
+        What the reversal taps read. ``"speed"`` (round 2): ``tanh(v / v_r)`` of the planned
+        speed, 0 at rest, so that a stop (and a start) is half a reversal. ``"held"``: the joint's
+        direction of motion, the sign of its planned speed where that exceeds ``v_r`` and held
+        while it is slower (at rest, through a stop), 0 before its first motion: a stop is no
+        reversal and a joint that stops and goes on the same way gets no reversal correction;
+        one that goes back gets a whole one when it starts again. Where a joint stops, stiction
+        holds it wherever the approach left it (the simulated r3), and the learned commands do
+        not carry half a reversal's correction there (``benchmarks/bench_generalization.py``). ``"auto"`` (default), None or ``"none"`` (the paper), or ``"gravity"``
         ``"gravity"`` adds the static term ``Y_j(w(k)) theta_j + b_j`` (module docstring): the
         deflection of elastic gears under gravity, which commands learned from an external
         sensor (a laser tracker, the true link positions) carry and encoder-learned ones do not.
@@ -709,6 +811,7 @@ class Feedforward:
         reversal: str = "transient",
         static: str | None = "auto",
         static_prior_std: float = 7e-5,
+        direction: str = "speed",
     ):
         self.n_w = n_w
         self.n_f = n_f
@@ -721,6 +824,7 @@ class Feedforward:
         self.reversal = reversal
         self.static = static
         self.static_prior_std = static_prior_std
+        self.direction = direction
 
     @classmethod
     def from_coefficients(
@@ -745,6 +849,7 @@ class Feedforward:
         kinematics: Kinematics | None = None,
         gravity=GRAVITY,
         static_prior_std: float = 7e-5,
+        direction: str = "speed",
     ) -> Feedforward:
         """A fitted filter from known coefficients (e.g. ported from elsewhere or written by hand).
 
@@ -770,6 +875,8 @@ class Feedforward:
         prior, reversal_prior_std, reversal, static_prior_std : the hyper-parameters the
             coefficients were fitted with (recorded, not used: the commands depend only on the
             coefficients)
+        direction : ``"speed"`` (default) or ``"held"``, what the reversal taps ``r_r`` read
+            (see :class:`Feedforward`; used: it changes the commands)
         """
         r = as_table("r", r, rows="joint", columns="tap", n_columns="n_w")
         if r.shape[1] == 0:
@@ -814,6 +921,7 @@ class Feedforward:
             reversal=reversal,
             static=None if kinematics is None else "gravity",
             static_prior_std=static_prior_std,
+            direction=direction,
         )
         static = None if kinematics is None else (r_g, r_0, kinematics, gravity)
         ff._set_learned(r, r_f, n_t, stride, command_dt, np.zeros(n) if noise_std is None else noise_std, r_r=r_r, r_prior=r_prior, static=static)
@@ -829,6 +937,8 @@ class Feedforward:
             raise ValueError(f"prior: expected one of {PRIORS}, got {self.prior!r}")
         if self.reversal not in REVERSALS:
             raise ValueError(f"reversal: expected one of {REVERSALS}, got {self.reversal!r}")
+        if self.direction not in DIRECTIONS:
+            raise ValueError(f"direction: expected one of {DIRECTIONS}, got {self.direction!r}")
         self.r_ = readonly(as_table("r", r, rows="joint", columns="tap"))
         self.r_f_ = readonly(as_table("r_f", r_f, rows="joint", columns="tap"))
         self.r_r_ = readonly(np.zeros((n, 0)) if r_r is None else as_table("r_r", r_r, rows="joint", columns="tap"))
@@ -888,9 +998,10 @@ class Feedforward:
         return _lookahead(self.offsets_, self.reversal_offsets_)
 
     def _reversal(self):
-        """(r_r, offsets, 1 / (2 command_dt v_r)): the reversal taps as the kernel takes them."""
+        """(r_r, offsets, 1 / (2 command_dt v_r), held): the reversal taps as the kernel takes them,
+        ``held`` True when they read held directions of motion (``direction="held"``)."""
         scale = 1.0 / (2.0 * self.command_dt_ * float(self.reversal_speed)) if self.r_r_.shape[1] else 0.0
-        return self.r_r_, self.reversal_offsets_, scale
+        return self.r_r_, self.reversal_offsets_, scale, self.direction == "held" and self.r_r_.shape[1] > 0
 
     def fit(self, w, u_new, *, model: JointModels, forces=None, current=None, prior_runs=None, kinematics=None) -> Feedforward:
         """Estimate ``r_w`` (and ``r_f``) per joint from desired paths and the commands learned for them.
@@ -962,6 +1073,9 @@ class Feedforward:
         if self.reversal not in REVERSALS:
             raise ValueError(f"reversal: expected one of {REVERSALS}, got {self.reversal!r}")
         transient = self.reversal == "transient"
+        if self.direction not in DIRECTIONS:
+            raise ValueError(f"direction: expected one of {DIRECTIONS}, got {self.direction!r}")
+        held = self.direction == "held"
         if transient and n_r == 1:
             raise ValueError("n_r: the transient reversal taps need n_r >= 2 (their coefficients sum to zero), got 1")
         n_rev = n_r - 1 if transient and n_r else n_r  # free reversal coefficients
@@ -1035,7 +1149,7 @@ class Feedforward:
                 variances[:n_w] = 1.0
                 centre = r0[j]
                 if n_r:
-                    rev = np.concatenate([_reversal_regressors(x[:, j], taps[j], model.stride, rscale) for x in ws])
+                    rev = np.concatenate([_reversal_regressors(x[:, j], taps[j], model.stride, rscale, held) for x in ws])
                     if transient:  # c_nr = -(c_1 + ... + c_nr-1): regressors relative to the oldest tap
                         rev = rev[:, :-1] - rev[:, -1:]
                     phi = np.hstack([phi, rev])
@@ -1144,8 +1258,8 @@ class Feedforward:
         f, c = (fs[0], cs[0]) if fs else (np.zeros_like(w), np.zeros_like(w))
         static = self._static()
         s = np.zeros((w.shape[0], 0)) if static is None else static_term(static[0], w, *static[1:])
-        r_r, r_offsets, r_scale = self._reversal()
-        return TimeSeries(_apply(w, f, c, self.r_, self.r_f_, self.offsets_, r_r, r_offsets, r_scale, s), self.command_dt_)
+        r_r, r_offsets, r_scale, held = self._reversal()
+        return TimeSeries(_apply(w, f, c, self.r_, self.r_f_, self.offsets_, r_r, r_offsets, r_scale, s, held), self.command_dt_)
 
     def stream(self) -> FeedforwardStream:
         """A fresh online filter (see :class:`FeedforwardStream`)."""
@@ -1190,6 +1304,7 @@ class Feedforward:
             "reversal_speed": float(self.reversal_speed),
             "reversal_prior_std": float(self.reversal_prior_std),
             "reversal": self.reversal,
+            "direction": self.direction,
             "static": "none" if self.kinematics_ is None else "gravity",
             "static_prior_std": float(self.static_prior_std),
         }
@@ -1252,6 +1367,7 @@ class Feedforward:
                 prior=meta.get("prior", "zero"),
                 reversal_prior_std=meta.get("reversal_prior_std", 1e-3),
                 reversal=meta.get("reversal", "level"),  # round 1's version-3 files: free taps
+                direction=meta.get("direction", "speed"),  # files before held directions
                 kinematics=kinematics,
                 static_prior_std=meta.get("static_prior_std", 7e-5),
                 **extra,
