@@ -18,10 +18,11 @@ its test set), each planned within 40 % of every joint's speed and acceleration 
 
 For each path it prints the mean Cartesian pose error (encoders, mm; the paper's criterion) and
 the factor over "without" of: the plain path ("without"), eq. (4) as the paper
-(``pl.Feedforward(n_w=7)``), ours (``pl.Feedforward(n_w=7, prior="model", n_r=11)`` fitted with
-``prior_runs=`` the excitation run: the model's preview inverse as the prior mean, transient
-reversal taps, and for the joints the training path never moves the filter fitted to the
-excitation run; every setting chosen on the validation set), and learning that path itself
+(``pl.Feedforward(n_w=7)``), ours (``pl.Feedforward(n_w=7, prior="model", n_r=11,
+direction="held")`` fitted with ``prior_runs=`` the excitation run: the model's preview inverse as
+the prior mean, transient reversal taps on each joint's direction of motion held through its stops,
+and for the joints the training path never moves the filter fitted to the excitation run; every
+setting chosen on the validation set), and learning that path itself
 (``learn_path``, 20 iterations). The ablation table shows what each part of "ours" adds, on both
 sets, and what did not earn its place (round 1's free "level" reversal taps; the learning runs
 and the excitation run as further training pairs for every joint). ``plant``: six-joint linear
@@ -110,11 +111,12 @@ METHODS = {
     "round 1: + level reversal taps": (dict(n_w=7, prior="model", n_r=11, reversal="level", reversal_speed=0.005), "path"),
     "reversal taps, zero prior": (dict(n_w=7, n_r=11), "path"),
     "model prior + reversal taps": (dict(n_w=7, prior="model", n_r=11), "path"),
-    "ours: + excitation run as prior": (dict(n_w=7, prior="model", n_r=11), "prior run"),
+    "round 2: + excitation run as prior": (dict(n_w=7, prior="model", n_r=11), "prior run"),
+    "ours: + held directions": (dict(n_w=7, prior="model", n_r=11, direction="held"), "prior run"),
     "eq. (4) + excitation run as prior": (dict(n_w=7), "prior run"),
-    "ours, runs + excitation as data": (dict(n_w=7, prior="model", n_r=11), "as data"),
+    "ours, runs + excitation as data": (dict(n_w=7, prior="model", n_r=11, direction="held"), "as data"),
 }
-MAIN = ("eq. (4) as the paper", "ours: + excitation run as prior")
+MAIN = ("eq. (4) as the paper", "ours: + held directions")
 
 
 def fit_all(trained: Trained) -> dict:

@@ -80,12 +80,14 @@ def fit_feedforward(training: LearnedPath, model: JointModels) -> Feedforward:
 
 
 def fit_ours(training: LearnedPath, model: JointModels, excitation: Run, kinematics=None) -> Feedforward:
-    """Beyond the paper: ours, ``Feedforward(n_w=N_W, prior="model", n_r=N_R)`` fitted to the same
+    """Beyond the paper: ours, ``Feedforward(n_w=N_W, prior="model", n_r=N_R, direction="held")`` fitted to the same
     training path as :func:`fit_feedforward`, with ``prior_runs=excitation`` (the identification
     run) for the joints the training path does not move; as ``benchmarks/bench_generalization.py``.
     A training path learned from a sensor gives it its static term too (``static="auto"``),
     which needs the ``kinematics``."""
-    return Feedforward(n_w=N_W, prior="model", n_r=N_R).fit(training.q_des, training.learned, model=model, prior_runs=excitation, kinematics=kinematics)
+    return Feedforward(n_w=N_W, prior="model", n_r=N_R, direction="held").fit(
+        training.q_des, training.learned, model=model, prior_runs=excitation, kinematics=kinematics
+    )
 
 
 def _feedforward_run(robot, ff: Feedforward, q, label: str, limited: list) -> Run:
