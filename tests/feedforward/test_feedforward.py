@@ -149,6 +149,7 @@ def test_estimator_contract():
         "reversal": "transient",
         "static": "auto",
         "static_prior_std": 7e-5,
+        "direction": "speed",
     }  # __init__ stores hyper-parameters only
     for call in (lambda: ff.apply(np.zeros((5, 1))), ff.stream, lambda: ff.save("x")):
         with pytest.raises(pl.NotFittedError, match="not fitted yet"):

@@ -114,14 +114,16 @@ def test_beyond_the_paper_rows(quick_demo):
 
 def test_ours_is_fitted_as_the_benchmark_fits_it(quick_demo):
     """The run the demo kept is the identification run (the model comes from it), and ours is
-    ``Feedforward(n_w=7, prior="model", n_r=11)`` fitted to the training path with it as ``prior_runs``."""
+    ``Feedforward(n_w=7, prior="model", n_r=11, direction="held")`` fitted to the training path with it as ``prior_runs``."""
     demo = quick_demo.result
     run = demo.identification
     model = pl.identify(run.command, run.measured, dt=run.dt, period=demo.model.dt)
     assert model.n_t == demo.model.n_t and model.n_g == demo.model.n_g
-    ours = pl.Feedforward(n_w=7, prior="model", n_r=11).fit(demo.training.q_des, demo.training.learned.commands, model=demo.model, prior_runs=run)
+    ours = pl.Feedforward(n_w=7, prior="model", n_r=11, direction="held").fit(
+        demo.training.q_des, demo.training.learned.commands, model=demo.model, prior_runs=run
+    )
     fitted = demo.beyond_the_paper.feedforward
-    assert np.array_equal(ours.r_, fitted.r_) and np.array_equal(ours.r_r_, fitted.r_r_)
+    assert np.array_equal(ours.r_, fitted.r_) and np.array_equal(ours.r_r_, fitted.r_r_) and fitted.direction == "held"
 
 
 def test_ours_corrects_the_joint_the_training_path_never_moves(quick_demo):
