@@ -16,6 +16,8 @@
   :func:`write_commands`: ``time, command_i`` for a controller that replays files;
   :func:`write_path`: a :class:`pathlearn.paths.Path` as ``time, x, y, z, qw, qx, qy, qz``
   (:mod:`.path_files`).
+- :func:`read_poses`: joint poses to visit, one per row (``q_1 .. q_n``, no time column), e.g. a
+  static calibration's (:mod:`.poses`).
 - :func:`read_tcp_log`, :func:`write_tcp_log`: an external sensor's log (``time, x, y, z[, qw,
   qx, qy, qz]``, its own clock, gaps allowed) as a :class:`pathlearn.TcpMeasurement`;
   :class:`TcpLog`: a sensor reading one such file per run, for ``learn_path(..., sensor=)``
@@ -32,6 +34,7 @@ from ._columns import parse_columns
 from ._tables import FORMATS, check_output
 from .logs import read_log, write_log
 from .path_files import PathFile, read_path, write_commands, write_path
+from .poses import read_poses
 from .robot_file import ManutecR3WithHome, RobotDescription, load_robot, read_robot
 from .tcp_logs import TcpLog, read_tcp_log, write_tcp_log
 
@@ -46,6 +49,7 @@ __all__ = [
     "parse_columns",
     "read_log",
     "read_path",
+    "read_poses",
     "read_robot",
     "read_tcp_log",
     "write_commands",
