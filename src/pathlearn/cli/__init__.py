@@ -9,14 +9,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import apply, circle, controller, demo, evaluate, excitation, execute, fit, identify, learn, study
+from . import apply, calibration, circle, controller, demo, evaluate, excitation, execute, fit, identify, learn, study
 
 #: Errors that mean bad input (exit 2): a ValueError (FormatError, LimitError, ...) or a file that
 #: is missing, exists, or is a folder.
 BAD_INPUT = (ValueError, FileNotFoundError, FileExistsError, IsADirectoryError, NotADirectoryError)
 
 #: The verbs, in the order ``--help`` lists them.
-VERBS = (circle, controller, demo, excitation, execute, identify, learn, fit, apply, evaluate, study)
+VERBS = (circle, controller, demo, excitation, calibration, execute, identify, learn, fit, apply, evaluate, study)
 
 
 def build_parser() -> argparse.ArgumentParser:
