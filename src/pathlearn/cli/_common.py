@@ -148,8 +148,8 @@ def robot(path: str):
         return load_robot(path)
 
 
-def columns(spec: str | None) -> dict | None:
-    """``--columns SPEC`` as io's ``columns=`` mapping (None without the flag)."""
+def columns(spec: str | None, *, flag: str = "--columns") -> dict | None:
+    """``--columns SPEC`` (or another ``flag``) as io's ``columns=`` mapping (None without the flag)."""
     from ..io import parse_columns
 
     if spec is None:
@@ -157,30 +157,32 @@ def columns(spec: str | None) -> dict | None:
     try:
         return parse_columns(spec)
     except ValueError as exc:
-        raise ValueError(f"--{exc}" if str(exc).startswith("columns: ") else f"--columns: {exc}") from None
+        text = str(exc)
+        raise ValueError(f"{flag}: {text.removeprefix('columns: ')}") from None
 
 
-def log_file(argument: str, name: str, *, degrees: bool, spec: str | None):
-    """The log ``name`` (a pl.Run) read with ``--degrees`` and ``--columns SPEC``; the library's
-    ``columns=`` in its messages told as ``--columns``."""
+def log_file(argument: str, name: str, *, degrees: bool, spec: str | None, columns_flag: str = "--columns"):
+    """The log ``name`` (a pl.Run) read with ``--degrees`` and ``--columns SPEC`` (the flag
+    ``columns_flag``); the library's ``columns=`` in its messages told as that flag."""
     import pathlearn as pl
 
     from ..errors import FormatError
     from ..io.logs import HINT
 
-    mapping = columns(spec)
+    mapping = columns(spec, flag=columns_flag)
     with reading(argument):
         try:
             return pl.io.read_log(name, degrees=degrees, columns=mapping)
         except FormatError as exc:  # the library's hints name its arguments: ours are the flags
-            text = str(exc).replace(HINT, COLUMNS_HINT).replace("pass n_joints= to read the first joints only", FIRST_JOINTS_HINT)
+            columns_hint, first_joints_hint = (h.replace("--columns", columns_flag) for h in (COLUMNS_HINT, FIRST_JOINTS_HINT))
+            text = str(exc).replace(HINT, columns_hint).replace("pass n_joints= to read the first joints only", first_joints_hint)
             if text == str(exc):
                 raise
             raise FormatError(text) from None
         except (ValueError, TypeError) as exc:  # the mapping of --columns: our argument columns= is the flag
             if not str(exc).startswith("columns"):
                 raise
-            raise ValueError(f"--{exc}") from None
+            raise ValueError(f"{columns_flag}{str(exc).removeprefix('columns')}") from None
 
 
 def same_period(subject: str, what: str, period: float, owner: str, expected: float, *, source: str | None = None, advice: str = "") -> None:
