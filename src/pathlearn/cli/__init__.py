@@ -16,7 +16,7 @@ from . import apply, calibration, circle, controller, demo, evaluate, excitation
 BAD_INPUT = (ValueError, FileNotFoundError, FileExistsError, IsADirectoryError, NotADirectoryError)
 
 #: The verbs, in the order ``--help`` lists them.
-VERBS = (circle, controller, demo, excitation, calibration, execute, identify, learn, fit, apply, evaluate, study)
+VERBS = (circle, controller, demo, excitation, execute, identify, learn, calibration, fit, apply, evaluate, study)
 
 
 def build_parser() -> argparse.ArgumentParser:

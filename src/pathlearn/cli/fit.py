@@ -90,7 +90,7 @@ def run(args) -> int:
     except ValueError as exc:
         raise as_flags(exc, {"n_w": "--n-w", "prior_std": "--prior-std", "kinematics": "--robot", "deflection": "--calibration-log"}) from None
     written = ff.save(out)
-    sources = [what for what, given in (("learned from a sensor", sensed), (f"the static calibration's {_rests(deflection)}", deflection is not None)) if given]
+    sources = (["learned from a sensor"] if sensed else []) + ([] if deflection is None else [f"the static calibration's {_rests(deflection)}"])
     static = "" if ff.static_ == "none" else f" and a static term (gravity through the gears: {' and '.join(sources)})"
     print(f"fitted {ff.r_.shape[0]} joints, {ff.r_.shape[1]} taps each{static}, on {len(paths)} path{'' if len(paths) == 1 else 's'}; wrote {written}")
     return 0
