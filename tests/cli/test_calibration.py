@@ -306,3 +306,19 @@ def test_help_ends_with_an_example(help_text):
     assert lines[-2] == "example:" and lines[-1] == "  pathlearn calibration --robot robot.toml --poses poses.csv -o calibration.csv"
     text = " ".join(help_text("calibration").split())
     assert "Random poses are for a free workspace or the simulator: in a real cell give poses of your own" in text
+
+
+def test_the_readmes_calibration_commands_parse():
+    """The README's commands of the static calibration name verbs and flags that exist."""
+    import re
+    import shlex
+
+    from pathlearn.cli import build_parser
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    block = next(b for b in re.findall(r"```sh\n(.*?)```", readme, re.S) if "pathlearn calibration" in b)
+    commands = [shlex.split(line, comments=True) for line in block.replace("\\\n", " ").splitlines() if line.strip()]
+    assert [c[1] for c in commands] == ["calibration", "execute", "fit"]
+    for argv in commands:
+        build_parser().parse_args(argv[1:])  # argparse exits on an unknown flag
+    assert "--calibration-sensor-log" in commands[2]
