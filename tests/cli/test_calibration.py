@@ -201,8 +201,13 @@ def test_bad_calibration_files_are_one_line_errors_naming_the_flag_or_file(refus
     assert err.endswith("; is it the log of the motion of pathlearn calibration?\n")
     # the tracker's log of another run: the alignment finds no match
     other = pl.io.write_tcp_log(tmp_path / "other_tcp.csv", pl.io.read_tcp_log(tmp_path / "moving_tcp.csv", unit="mm"), unit="mm")
-    err = fit(c["log"], other)
-    assert err.startswith(f"pathlearn: error: --calibration-sensor-log: {other}: at the rest "), err
+    err = fit(c["log"], other)  # the alignment sees that it is another motion
+    assert err.startswith(f"pathlearn: error: --calibration-sensor-log: {other}: the sensed TCP moves over 0.0"), err
+    assert err.endswith("or not a measurement of this run; the sensor's positions must be in m\n"), err
+    m = pl.io.read_tcp_log(c["tcp"], unit="mm")
+    shifted = pl.io.write_tcp_log(tmp_path / "shifted_tcp.csv", pl.TcpMeasurement(m.time, m.position + [0.03, 0.0, 0.0]), unit="mm")  # 3 cm off the base frame
+    err = fit(c["log"], shifted)
+    assert err.startswith(f"pathlearn: error: --calibration-sensor-log: {shifted}: at the rest "), err
     assert f" s after the first row of {c['log']} the encoders' TCP and the sensor's differ by " in err
     assert err.endswith(
         " mm, more than gravity bends a robot's gears (20 mm): is the sensor's log of this run, in the robot's base frame, in the unit of --sensor-unit?\n"

@@ -200,6 +200,20 @@ def test_a_measurement_of_another_motion_is_refused(r3_kinematics, plant):
         pl.sensing.align(m, plant, r3_kinematics)
 
 
+def test_a_measurement_in_mm_in_another_frame_or_of_a_slower_run_is_refused(r3_kinematics, plant):
+    m = pl.sim.LaserTracker(r3_kinematics, noise_std=0.0).measure(plant)
+    in_mm = pl.TcpMeasurement(m.time, 1e3 * m.position)
+    with pytest.raises(ValueError, match=r"measurement: the sensed TCP moves over \d+.\d+ m, the encoders' TCP over 0.\d+ m: another unit \(mm read as m\?\)"):
+        pl.sensing.align(in_mm, plant, r3_kinematics)
+    elsewhere = pl.TcpMeasurement(m.time, m.position + [0.3, -0.2, 0.1])  # a tracker not registered in the base frame
+    with pytest.raises(ValueError, match=r"measurement: the sensed TCP is 0.374\d* m from the encoders' TCP"):
+        pl.sensing.align(elsewhere, plant, r3_kinematics)
+    slower = pl.TcpMeasurement(1.3 * m.time, m.position)  # the same motion 30 % slower: another run
+    with pytest.raises(ValueError, match=r"measurement: the sensed TCP is 0.\d+ m from the encoders' TCP"):
+        pl.sensing.align(slower, plant, r3_kinematics)
+    assert abs(pl.sensing.align(m, plant, r3_kinematics).drift) < 1e-5  # the measurement itself is fine
+
+
 def test_a_measurement_at_rest_is_refused(r3_kinematics, plant):
     still = np.tile(HOME, (300, 1))
     m = pl.sim.LaserTracker(r3_kinematics).measure(pl.Run(dt=0.008, command=still, measured=still, true=still))
@@ -247,3 +261,17 @@ def test_bad_types_are_refused(r3_kinematics, plant):
     q = np.zeros((50, 3))
     with pytest.raises(pl.ShapeError, match="run: expected 6 joints like the kinematics, got 3"):
         pl.sensing.align(m, pl.Run(dt=0.008, command=q, measured=q), r3_kinematics)
+
+
+def test_a_drift_no_clock_has_is_dropped_for_the_offset_alone(r3_kinematics, plant):
+    # a clock 5000 ppm fast (no real clock is: 1-200 ppm) is what a fit that trades drift for
+    # offset finds on a short run of one move; it is dropped and the offset fitted alone
+    m = pl.sim.LaserTracker(r3_kinematics, noise_std=0.0, clock_offset=2.0, clock_drift=5e-3).measure(plant)
+    a = pl.sensing.align(m, plant, r3_kinematics)
+    assert a.drift == 0.0
+    b = pl.sensing.align(m, plant, r3_kinematics, drift=0.0)
+    assert a.offset == b.offset
+    np.testing.assert_array_equal(a.position, b.position)
+    # within the bound the drift is fitted
+    m = pl.sim.LaserTracker(r3_kinematics, noise_std=0.0, clock_offset=2.0, clock_drift=1.5e-3).measure(plant)
+    assert abs(pl.sensing.align(m, plant, r3_kinematics).drift - 1.5e-3) < 1e-5

@@ -57,6 +57,17 @@ MIN_CORRELATION = 0.5
 MIN_FIT_SAMPLES = 100
 #: m/s, the encoder TCP must move at least this fast somewhere for an alignment.
 MIN_SPEED = 1e-3
+#: A fitted clock drift beyond this (2000 ppm; trackers' and controllers' clocks differ by 1-200
+#: ppm) is not a clock's: the run does not determine the drift, and the offset is fitted alone.
+MAX_DRIFT = 2e-3
+#: The sensed TCP's range of motion (its largest extent along an axis) may differ from the
+#: encoders' by at most this factor either way (a unit mistake is a factor of 1000).
+MAX_SPAN_RATIO = 10.0
+#: m, ranges of motion are compared only when both exceed this (noise alone spans a fraction of it).
+MIN_SPAN = 1e-3
+#: m, a sensed TCP farther than this from the encoders' (the median over the rows) is in another
+#: frame or unit: gears bend by millimetres, not centimetres.
+MAX_TCP_DISTANCE = 0.05
 #: s, the Gauss-Newton iterations stop when the clock moves by less than this anywhere.
 TIME_TOLERANCE = 1e-10
 #: Most Gauss-Newton iterations.
@@ -146,7 +157,9 @@ def align(measurement, run, kinematics, *, offset=None, search=1.0, drift=None, 
         With ``offset``, how far from it the coarse search looks (ignored without ``offset``).
     drift : float, optional
         The sensor clock rate minus 1 when it is known (from a calibration, or a synchronised
-        clock: 0); only the offset is then fitted. Default None: estimated.
+        clock: 0); only the offset is then fitted. Default None: estimated; a fitted drift beyond
+        :data:`MAX_DRIFT` (2000 ppm, which no clock has: a run too short, or of one move, to tell a
+        drift from an offset) is dropped and the offset fitted alone (drift 0).
     window : float, s > 0, optional
         Full width of the window of samples each row is estimated from (centred on the row);
         default ``run.dt``.
@@ -174,7 +187,9 @@ def align(measurement, run, kinematics, *, offset=None, search=1.0, drift=None, 
         aligned); the encoder TCP or the measured one never moves; the measurement does not
         overlap the run (with ``offset``: within ``search`` of it); its motion does not match the
         run's (the best speed correlation is below :data:`MIN_CORRELATION`); no row has enough
-        samples; an argument out of range (naming it).
+        samples; the sensed TCP's range of motion differs from the encoders' by more than
+        :data:`MAX_SPAN_RATIO` or it lies farther than :data:`MAX_TCP_DISTANCE` from the encoders'
+        (another run, frame or unit); an argument out of range (naming it).
 
     Notes
     -----
@@ -243,6 +258,13 @@ def align(measurement, run, kinematics, *, offset=None, search=1.0, drift=None, 
         min_samples = as_count("min_samples", min_samples, minimum=2)
 
     encoder = kinematics.position(np.asarray(run.measured))
+    span, encoder_span = float(np.ptp(p, axis=0).max()), float(np.ptp(encoder, axis=0).max())
+    moving = min(span, encoder_span) > MIN_SPAN  # (a TCP that does not move is told below)
+    if moving and not 1.0 / MAX_SPAN_RATIO <= span / encoder_span <= MAX_SPAN_RATIO:
+        raise ValueError(
+            f"measurement: the sensed TCP moves over {span:.4g} m, the encoders' TCP over {encoder_span:.4g} m: another unit "
+            "(mm read as m?) or not a measurement of this run; the sensor's positions must be in m"
+        )
     reference = CubicSpline(rows, encoder, axis=0)
     span = 2 * (int(round(ACCELERATION_SMOOTHING / run.dt)) // 2) + 1
     smooth = savgol_filter(encoder, span, 3, axis=0, mode="interp") if run.n_samples > span else encoder
@@ -252,6 +274,9 @@ def align(measurement, run, kinematics, *, offset=None, search=1.0, drift=None, 
     basis = _time_basis(end, knot_spacing)
     mid = 0.5 * float(tau[-1])
     alpha, beta = _fine_fit(tau - mid, p, reference, acceleration, basis, end, mid - lag, known_drift)
+    if known_drift is None and abs(1.0 / beta - 1.0) > MAX_DRIFT:
+        # a drift no clock has: the run (short, or one move) does not tell drift from offset; the offset alone
+        alpha, beta = _fine_fit(tau - mid, p, reference, acceleration, basis, end, mid - lag, 0.0)
 
     t = alpha + beta * (tau - mid)  # controller time of every sample
     inside = (t >= 0.0) & (t <= end)
@@ -261,15 +286,24 @@ def align(measurement, run, kinematics, *, offset=None, search=1.0, drift=None, 
     fit, valid, squares, dof = _local_fit(t, p - model, rows, window, min_samples)
     if not valid.any():
         raise ValueError(f"measurement: no row of the run has {min_samples} samples within its window of {window:g} s (min_samples, window)")
+    drift = 1.0 / beta - 1.0
+    position = np.where(valid[:, None], at_rows + fit, np.nan)
+    distance = float(np.median(np.linalg.norm(position[valid] - encoder[valid], axis=1)))
+    if distance > MAX_TCP_DISTANCE:
+        raise ValueError(
+            f"measurement: the sensed TCP is {distance:.4g} m from the encoders' TCP (the median over the rows; more than "
+            f"{MAX_TCP_DISTANCE:g} m): it is in another frame or unit (mm read as m?), or not a measurement of this run; "
+            "the sensor's positions must be in the robot's base frame, in m"
+        )
     orientation = None
     if measurement.orientation is not None:
         quat = _local_fit(t, continuous_quaternions(measurement.orientation), rows, window, min_samples)[0]
         orientation = quat / np.linalg.norm(quat, axis=1, keepdims=True)
     return TcpAlignment(
-        position=np.where(valid[:, None], at_rows + fit, np.nan),
+        position=position,
         valid=valid,
         offset=tau0 + mid - alpha / beta,
-        drift=1.0 / beta - 1.0,
+        drift=drift,
         residual_std=float(np.sqrt(squares / (3 * dof))) if dof > 0 else float("nan"),
         orientation=orientation,
     )
