@@ -195,3 +195,7 @@ def test_learning_from_a_trackers_logs_one_per_run(cli, refused, model_file, rob
     assert refused(*common, "-o", tmp_path / "third.npz", "--sensor-log", folder / "run.csv").startswith(
         "pathlearn: error: --sensor-log: expected a file name with {run}"
     )
+    # the logs are in mm: read as m (no --sensor-unit), the first run's alignment refuses them
+    err = refused(*common, "-o", tmp_path / "fourth.npz", "--iterations", "2", "--sensor-log", folder / "run{run}.csv")
+    assert err.startswith("pathlearn: error: --sensor-log: the sensed TCP moves over "), err
+    assert "another unit (mm read as m?)" in err

@@ -32,7 +32,14 @@ example:
 """
 
 #: pl.learn_path's arguments as the command line calls them.
-FLAGS = {"iterations": "--iterations", "max_deviation": "--max-deviation", "pattern": "--sensor-log", "wait": "--sensor-wait", "kinematics": "--robot"}
+FLAGS = {
+    "iterations": "--iterations",
+    "max_deviation": "--max-deviation",
+    "pattern": "--sensor-log",
+    "measurement": "--sensor-log",
+    "wait": "--sensor-wait",
+    "kinematics": "--robot",
+}
 
 
 def run(args) -> int:
