@@ -12,7 +12,7 @@ gripper upside, 500 mm/s), learned for ``--iterations`` with the simulated laser
 (``pl.sim.LaserTracker(kin, seed=1, clock_offset=0.37)``: 1 kHz, 15 um noise, a clock the
 learning aligns) and, unless ``--no-ideal``, with an ideal sensor (:class:`TrueJoints`: the
 simulator's true link positions as ``measured``; no noise, no clock, every joint). Fitted to
-each: ``ours``, ``pl.Feedforward(n_w=7, prior="model", n_r=11)`` with ``prior_runs=`` the
+each: ``ours``, ``pl.Feedforward(**demo.OURS)`` (``n_w=7, prior="model", n_r=11, direction="held"``) with ``prior_runs=`` the
 identification run (``demo.fit_ours``), without a static term and with ``static="gravity"`` (each
 joint's 24 coefficients on the gravity regressor) at each ``--prior-std`` (``static_prior_std``,
 rad), and with that and a static calibration (``--calibration`` rests at random poses,
@@ -132,7 +132,7 @@ def main(argv=None) -> int:
         )
 
     def fit(commands, kind="none", std=7e-5, deflection=None):
-        ff = pl.Feedforward(n_w=demo.N_W, prior="model", n_r=demo.N_R, static=kind, static_prior_std=std)
+        ff = pl.Feedforward(**demo.OURS, static=kind, static_prior_std=std)
         extra = {} if kind == "none" else {"kinematics": kin, "deflection": deflection}
         return ff.fit(q_train, commands, model=model, prior_runs=identification, **extra)
 

@@ -5,7 +5,7 @@
 For each seed, on the simulated r3 (15 kg) as ``pathlearn demo`` (its stage functions): the
 model is identified at 16 ms; Table 1's circle and the training path (Table 2's first path at
 500 mm/s) are learned from a simulated laser tracker (``pl.sim.LaserTracker``); ours with its
-static term (``Feedforward(n_w=7, prior="model", n_r=11)``, ``static="auto"``) is fitted to the
+static term (``Feedforward(**demo.OURS)``, ``static="auto"``) is fitted to the
 tracker-learned training path, with the same tracker's static calibration as its static term's
 prior (``demo.CALIBRATION_POSES`` rests, ``pl.sensing.static_deflection``); the tracker is removed
 and Table 2's ten rows run with it. Two

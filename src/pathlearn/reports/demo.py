@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
+from typing import Any
 
 import numpy as np
 
@@ -47,6 +48,9 @@ LEARNING_PERIOD = 0.016
 N_W = 7
 #: Reversal taps of ours (beyond the paper), as ``benchmarks/bench_generalization.py`` chose them.
 N_R = 11
+#: Ours (beyond the paper): the settings of ``Feedforward`` that :func:`fit_ours` fits, as
+#: ``benchmarks/bench_generalization.py`` chose them.
+OURS: dict[str, Any] = {"n_w": N_W, "prior": "model", "n_r": N_R, "direction": "held"}
 #: mm/s, speeds of Table 1's circle and of the training path (Table 2's first row).
 TABLE1_SPEED, TRAINING_SPEED = 375, 500
 #: The simulated laser tracker of the true-accuracy stage: 1 kHz, 15 um noise per axis, 2 ms
@@ -84,14 +88,12 @@ def fit_feedforward(training: LearnedPath, model: JointModels) -> Feedforward:
 
 
 def fit_ours(training: LearnedPath, model: JointModels, excitation: Run, kinematics=None, deflection=None) -> Feedforward:
-    """Beyond the paper: ours, ``Feedforward(n_w=N_W, prior="model", n_r=N_R, direction="held")`` fitted to the same
+    """Beyond the paper: ours, ``Feedforward(**OURS)`` (:data:`OURS`) fitted to the same
     training path as :func:`fit_feedforward`, with ``prior_runs=excitation`` (the identification
     run) for the joints the training path does not move; as ``benchmarks/bench_generalization.py``.
     A training path learned from a sensor gives it its static term too (``static="auto"``),
     which needs the ``kinematics``; a static calibration (``deflection``) is its prior."""
-    return Feedforward(n_w=N_W, prior="model", n_r=N_R, direction="held").fit(
-        training.q_des, training.learned, model=model, prior_runs=excitation, kinematics=kinematics, deflection=deflection
-    )
+    return Feedforward(**OURS).fit(training.q_des, training.learned, model=model, prior_runs=excitation, kinematics=kinematics, deflection=deflection)
 
 
 def _feedforward_run(robot, ff: Feedforward, q, label: str, limited: list) -> Run:
