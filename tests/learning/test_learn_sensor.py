@@ -54,6 +54,21 @@ def test_the_history_tells_the_sensed_and_the_encoder_errors(r3, learned):
     assert learned.history[learned.best_iteration].criterion == min(crit)
 
 
+def test_acceptance_compares_what_the_sensor_saw_of_the_tcp_and_the_wrists_encoders(r3, learned):
+    # the criterion written out from the history: 3 mean(d²) / s² over the TCP distances the
+    # sensor saw (s its noise per row) and the encoders' mean(e_j²) / noise_j² of the wrist
+    robot, model, q = r3
+    for it, run, m in zip(learned.history, learned.runs, learned.measurements):
+        a = it.alignment
+        per_row = a.residual_std / np.sqrt(max(m.n_samples / a.n_valid, 1.0))
+        wrist = (np.asarray(q) - np.asarray(run.measured))[:, 3:]
+        expected = 3 * np.mean(it.cartesian.pose**2) / per_row**2 + np.sum(np.mean(wrist**2, axis=0) / np.asarray(model.noise_std)[3:] ** 2)
+        assert it.criterion == pytest.approx(expected, rel=1e-9)
+    # so the best run is the one whose sensed TCP is closest to the path, the wrist's errors aside
+    best = learned.history[learned.best_iteration]
+    assert best.cartesian.pose_mean <= 1.2 * min(it.cartesian.pose_mean for it in learned.history)
+
+
 def test_a_result_learned_with_a_sensor_round_trips(tmp_path, learned):
     back = pl.LearnResult.load(learned.save(tmp_path / "sensed"))
     assert back.sensed

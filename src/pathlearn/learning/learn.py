@@ -10,6 +10,7 @@ from tqdm.auto import tqdm
 
 from .._validation import as_count, as_positive, as_signal, as_stride, as_vector, check_period
 from ..errors import ExcitationError, PeriodError, ShapeError
+from ..estimation import LS_FLOOR
 from ..identification import JointModels, refine
 from ..interfaces import PositionControlledRobot, Run, TcpMeasurement, TcpSensor
 from ..metrics import PathErrors, path_errors
@@ -192,8 +193,15 @@ def learn_path(
         clock offset and drift estimated from the motion, the samples around each row averaged,
         rows in a dropout filled); the difference between the sensed TCP and the one the
         encoders predict is mapped onto ``sensed_joints`` by damped least squares through the
-        Jacobian (:mod:`pathlearn.learning.sensed`). Acceptance, ``Iteration.joint_mean`` and
-        ``Iteration.cartesian`` then use these sensed errors, ``Iteration.encoder_cartesian``
+        Jacobian (:mod:`pathlearn.learning.sensed`). ``Iteration.joint_mean`` and
+        ``Iteration.cartesian`` then use these sensed errors. Acceptance compares what the sensor
+        saw of the TCP: ``n_s mean(d²) / s²``, the sensed TCP's distances ``d`` from the path (m)
+        over the sensor's noise per row ``s`` (m), counted once for each of the ``n_s`` joints it
+        is mapped onto, plus ``sum_j mean(e_j²) / noise_std_j²`` of the joints it does not see (the
+        wrist's encoder errors). (Round 1 compared the mapped joint errors; their noise weights
+        put the base joint's and the wrist's before the TCP: on ``benchmarks/bench_true_accuracy.py``
+        Table 1's circle ended at 0.047 mm true on average and 0.087 mm at worst over seeds 0-4,
+        against 0.034 and 0.042 mm with this criterion.) ``Iteration.encoder_cartesian``
         keeps the encoders' view, ``Iteration.alignment`` the alignment and
         ``LearnResult.measurements`` every measurement. Needs ``kinematics``.
     sensed_joints : sequence of int, optional
@@ -285,11 +293,15 @@ def learn_path(
             err = q_des - run.measured
             cart = path_errors(kinematics, q_des, run.measured) if kinematics is not None else None
         else:
-            err, cart, encoders, alignment = sensed(run)
+            err, cart, encoders, alignment, seen_joints, tcp_noise = sensed(run)
             if not history:  # the sensor's noise, mapped onto the joints, is a floor of theirs
                 noise = np.maximum(noise, sensor_floor)
                 floor = np.hypot(floor, sensor_floor)
-        crit = float(np.sum(np.mean(err**2, axis=0) / noise**2))
+        if sensor is None:
+            crit = float(np.sum(np.mean(err**2, axis=0) / noise**2))
+        else:  # what the sensor saw of the TCP, and the joints it does not see
+            unseen = [j for j in range(n) if j not in seen_joints]
+            crit = float(len(seen_joints) * np.mean(cart.pose**2) / tcp_noise**2 + np.sum(np.mean(err[:, unseen] ** 2, axis=0) / noise[unseen] ** 2))
         accepted = crit < best_crit
         history.append(
             Iteration(
@@ -324,7 +336,7 @@ def learn_path(
         sensor_floor = view.noise_gain * per_row
         seen = path_errors(kinematics, q_des, run.measured, p_actual=view.position)
         cart = PathErrors(joint=np.abs(view.joint), pose=seen.pose, path=seen.path, trailing=seen.trailing)
-        return view.joint, cart, path_errors(kinematics, q_des, run.measured), alignment
+        return view.joint, cart, path_errors(kinematics, q_des, run.measured), alignment, joints, max(float(per_row), LS_FLOOR)
 
     best_err, best_crit, _ = record(q_des, np.inf, (), None, ())
     best, reference, since_progress = 0, best_crit, 0

@@ -75,7 +75,9 @@ class Iteration:
     index : int, 0 for the run of the desired path itself
     accepted : bool, whether this run became the best so far
     criterion : float, ``sum_j mean(e_j²) / noise_std_j²`` (the model's noise levels), what
-        acceptance compares
+        acceptance compares; learned from a sensor, ``n_s mean(d²) / s² + sum_j mean(e_j²) /
+        noise_std_j²`` over the ``n_s`` sensed joints' TCP distances ``d`` (m, what the sensor saw)
+        and the joints it does not see (see :func:`~pathlearn.learn_path`)
     joint_mean, joint_max : (n_joints,) rad, mean and largest ``|q_des - measured|``
     limited : tuple of str, what was done to respect the limits and ``max_deviation`` (empty if
         nothing)
