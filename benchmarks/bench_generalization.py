@@ -18,11 +18,12 @@ its test set), each planned within 40 % of every joint's speed and acceleration 
 
 For each path it prints the mean Cartesian pose error (encoders, mm; the paper's criterion) and
 the factor over "without" of: the plain path ("without"), eq. (4) as the paper
-(``pl.Feedforward(n_w=7)``), ours (``pl.Feedforward(n_w=7, prior="model", n_r=11,
-direction="held")`` fitted with ``prior_runs=`` the excitation run: the model's preview inverse as
-the prior mean, transient reversal taps on each joint's direction of motion held through its stops,
-and for the joints the training path never moves the filter fitted to the excitation run; every
-setting chosen on the validation set), and learning that path itself
+(``pl.Feedforward(n_w=7)``), ours (``pl.Feedforward(**demo.OURS)``: ``n_w=11, prior="model",
+n_r=19, direction="held"``, fitted with ``prior_runs=`` the excitation run: the model's preview
+inverse as the prior mean, transient reversal taps on each joint's direction of motion held through
+its stops, and for the joints the training path never moves the filter fitted to the excitation
+run; every setting chosen on the validation set: the numbers of taps on a grid of n_w 5-15 and n_r
+7-27, by the validation set's mean), and learning that path itself
 (``learn_path``, 20 iterations). The ablation table shows what each part of "ours" adds, on both
 sets, and what did not earn its place (round 1's free "level" reversal taps; the learning runs
 and the excitation run as further training pairs for every joint). ``plant``: six-joint linear
@@ -44,6 +45,7 @@ import numpy as np
 
 import pathlearn as pl
 from pathlearn.learning import within_limits
+from pathlearn.reports import demo
 from pathlearn.reports import experiments as ex
 from pathlearn.reports.generalization import MAX_USE, SUITE, joints_of, limit_use, robot_for
 
@@ -112,11 +114,12 @@ METHODS = {
     "reversal taps, zero prior": (dict(n_w=7, n_r=11), "path"),
     "model prior + reversal taps": (dict(n_w=7, prior="model", n_r=11), "path"),
     "round 2: + excitation run as prior": (dict(n_w=7, prior="model", n_r=11), "prior run"),
-    "ours: + held directions": (dict(n_w=7, prior="model", n_r=11, direction="held"), "prior run"),
+    "round 3: + held directions": (dict(n_w=7, prior="model", n_r=11, direction="held"), "prior run"),
+    "ours: + n_w 11, n_r 19 (validation)": (demo.OURS, "prior run"),
     "eq. (4) + excitation run as prior": (dict(n_w=7), "prior run"),
     "ours, runs + excitation as data": (dict(n_w=7, prior="model", n_r=11, direction="held"), "as data"),
 }
-MAIN = ("eq. (4) as the paper", "ours: + held directions")
+MAIN = ("eq. (4) as the paper", "ours: + n_w 11, n_r 19 (validation)")
 
 
 def fit_all(trained: Trained) -> dict:

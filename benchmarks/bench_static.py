@@ -12,7 +12,8 @@ gripper upside, 500 mm/s), learned for ``--iterations`` with the simulated laser
 (``pl.sim.LaserTracker(kin, seed=1, clock_offset=0.37)``: 1 kHz, 15 um noise, a clock the
 learning aligns) and, unless ``--no-ideal``, with an ideal sensor (:class:`TrueJoints`: the
 simulator's true link positions as ``measured``; no noise, no clock, every joint). Fitted to
-each: ``ours``, ``pl.Feedforward(**demo.OURS)`` (``n_w=7, prior="model", n_r=11, direction="held"``) with ``prior_runs=`` the
+each: ``ours``, ``pl.Feedforward(**demo.OURS_SENSED)`` (``n_w=7, prior="model", n_r=11, direction="held"``; the
+encoder-learned column ``demo.OURS``) with ``prior_runs=`` the
 identification run (``demo.fit_ours``), without a static term and with ``static="gravity"`` (each
 joint's 24 coefficients on the gravity regressor) at each ``--prior-std`` (``static_prior_std``,
 rad), and with that and a static calibration (``--calibration`` rests at random poses,
@@ -49,6 +50,8 @@ from pathlearn.reports.generalization import SUITE, TRAIN_PAYLOAD, joints_of, ro
 
 #: rad, the values of static_prior_std --validation compares.
 VALIDATION_STDS = (3e-5, 5e-5, 7e-5, 1e-4, 2e-4, 3e-4)
+#: (n_w, n_r) of ours that --validation compares for sensor-learned commands.
+TAPS = ((7, 11), (9, 15), (11, 11), (11, 19))
 #: The static terms compared (column labels).
 KINDS = {"gravity": "static"}
 #: The issue's tracker: 1 kHz, 15 um noise, its clock 0.37 s off (the learning aligns it).
@@ -131,8 +134,9 @@ def main(argv=None) -> int:
             f"  learned from the {tag}: true {pose(q_train, best.true):.3f} mm (first run {pose(q_train, result.runs[0].true):.3f} mm), encoders {pose(q_train, best.measured):.3f} mm"
         )
 
-    def fit(commands, kind="none", std=7e-5, deflection=None):
-        ff = pl.Feedforward(**demo.OURS, static=kind, static_prior_std=std)
+    def fit(commands, kind="none", std=7e-5, deflection=None, settings=demo.OURS_SENSED):
+        """Ours (for sensor-learned commands, unless ``settings``) fitted to the training path's ``commands``."""
+        ff = pl.Feedforward(**settings, static=kind, static_prior_std=std)
         extra = {} if kind == "none" else {"kinematics": kin, "deflection": deflection}
         return ff.fit(q_train, commands, model=model, prior_runs=identification, **extra)
 
@@ -148,7 +152,7 @@ def main(argv=None) -> int:
 
     columns: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     statics = {}
-    columns["ours, encoder-learned"] = errors(robot, fit(encoder.learned.commands), paths)
+    columns["ours, encoder-learned"] = errors(robot, fit(encoder.learned.commands, settings=demo.OURS), paths)
     for tag, result in learned.items():
         commands = np.asarray(result.commands)
         columns[f"ours, {tag}-learned"] = errors(robot, fit(commands), paths)
@@ -212,6 +216,19 @@ def main(argv=None) -> int:
         print(f"  {'mean':<44} " + " ".join(f"{cells[c].mean():6.3f}" for c in labels))
         for k, c in enumerate(labels):
             print(f"  [{k}] {c}")
+
+    if args.validation and calibrations:
+        print(
+            "\nchoosing ours' taps for sensor-learned commands (with the static term and the calibration): mean (worst) TRUE pose error, mm, on the validation paths"
+        )
+        for tag, result in learned.items():
+            commands = np.asarray(result.commands)
+            cells = []
+            for n_w, n_r in TAPS:
+                settings = {**demo.OURS_SENSED, "n_w": n_w, "n_r": n_r}
+                e = validation_errors(fit(commands, "gravity", stds[0], calibrations[tag], settings), kin)
+                cells.append(f"n_w {n_w} n_r {n_r}: {e.mean():.4f} ({e.max():.4f})")
+            print(f"  {tag}-learned: " + "  ".join(cells))
 
     if args.validation:
         print(f"\nchoosing static_prior_std: mean (worst) TRUE pose error, mm, on the suite's {TRAIN_PAYLOAD:g} kg validation paths")

@@ -92,9 +92,10 @@ def test_beyond_the_paper_rows(quick_demo):
     beyond = r["beyond_the_paper"]
     assert beyond == {"feedforward": beyond["feedforward"], **demo.beyond_the_paper.table()}
     assert beyond["feedforward"] == {
-        "n_w": 7,
+        "n_w": 11,
         "prior": "model",
-        "n_r": 11,
+        "n_r": 19,
+        "direction": "held",
         "prior_runs": "the identification run",
         "trained_on": r["feedforward"]["trained_on"],
     }
@@ -114,12 +115,12 @@ def test_beyond_the_paper_rows(quick_demo):
 
 def test_ours_is_fitted_as_the_benchmark_fits_it(quick_demo):
     """The run the demo kept is the identification run (the model comes from it), and ours is
-    ``Feedforward(n_w=7, prior="model", n_r=11, direction="held")`` fitted to the training path with it as ``prior_runs``."""
+    ``Feedforward(n_w=11, prior="model", n_r=19, direction="held")`` fitted to the training path with it as ``prior_runs``."""
     demo = quick_demo.result
     run = demo.identification
     model = pl.identify(run.command, run.measured, dt=run.dt, period=demo.model.dt)
     assert model.n_t == demo.model.n_t and model.n_g == demo.model.n_g
-    ours = pl.Feedforward(n_w=7, prior="model", n_r=11, direction="held").fit(
+    ours = pl.Feedforward(n_w=11, prior="model", n_r=19, direction="held").fit(
         demo.training.q_des, demo.training.learned.commands, model=demo.model, prior_runs=run
     )
     fitted = demo.beyond_the_paper.feedforward
@@ -145,7 +146,7 @@ def test_beyond_the_paper_in_the_report_and_printed_after_table3(quick_demo):
     section = report[report.index("## Beyond the paper") : report.index("## What the encoders do not see")]
     for table in tables:
         assert table in section
-    assert 'pl.Feedforward(n_w=7, prior="model", n_r=11)' in section and "benchmarks/bench_generalization.py" in section
+    assert 'pl.Feedforward(n_w=11, prior="model", n_r=19, direction="held")' in section and "benchmarks/bench_generalization.py" in section
     assert f"({FIGURES['beyond_the_paper']})" in section
     assert (out / FIGURES["beyond_the_paper"]).stat().st_size > 10_000
     printed, r = quick_demo.printed, quick_demo.json

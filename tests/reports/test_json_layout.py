@@ -77,7 +77,7 @@ SCHEMA = {
     "quick": BOOL,
     "runtime_s": FLOAT,
     "beyond_the_paper": {
-        "feedforward": {"n_w": INT, "prior": STR, "n_r": INT, "prior_runs": STR, "trained_on": STR},
+        "feedforward": {"n_w": INT, "prior": STR, "n_r": INT, "direction": STR, "prior_runs": STR, "trained_on": STR},
         # Table 1's circle, then the ten rows of Table 2
         "paper_paths": ListOf({"table": STR, "path": STR, "speed_mm_s": INT, "eq4_mm": FLOAT, "ours_mm": FLOAT, "paper_mm": FLOAT}, 11),
         "test_paths": ListOf({"path": STR, "speed_mm_s": INT, "payload_kg": FLOAT, "without_mm": FLOAT, "eq4_mm": FLOAT, "ours_mm": FLOAT}, 10),

@@ -781,8 +781,9 @@ class Feedforward:
         take the model's answer; the model prior also keeps the model's tracking over the band
         within ten times the model's own error on the training paths (see :meth:`fit`).
     n_r : int
-        Number of reversal taps per joint (default 0: none, the paper). 11 (with ``prior="model"``)
-        is what ``benchmarks/bench_generalization.py`` chose on its validation paths.
+        Number of reversal taps per joint (default 0: none, the paper). 19 (with ``prior="model"``,
+        ``n_w=11`` and ``direction="held"``) is what ``benchmarks/bench_generalization.py`` chose on
+        its validation paths (``pathlearn.reports.demo.OURS``).
     reversal_speed : float rad/s
         ``v_r`` of the reversal taps: planned joint speeds well below it count as a reversal
         (default 0.002, chosen on the validation paths; round 1 used 0.005).

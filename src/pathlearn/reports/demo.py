@@ -46,11 +46,14 @@ from .table3 import run_table3
 LEARNING_PERIOD = 0.016
 #: Taps of the feedforward filter of eq. (4), the paper's 7.
 N_W = 7
-#: Reversal taps of ours (beyond the paper), as ``benchmarks/bench_generalization.py`` chose them.
-N_R = 11
 #: Ours (beyond the paper): the settings of ``Feedforward`` that :func:`fit_ours` fits, as
-#: ``benchmarks/bench_generalization.py`` chose them.
-OURS: dict[str, Any] = {"n_w": N_W, "prior": "model", "n_r": N_R, "direction": "held"}
+#: ``benchmarks/bench_generalization.py`` chose them on its validation paths (11 position taps
+#: and 19 reversal taps; round 3 had the paper's 7 and 11).
+OURS: dict[str, Any] = {"n_w": 11, "prior": "model", "n_r": 19, "direction": "held"}
+#: Ours for commands learned from a sensor, which carry its noise and the alignment's errors: the
+#: settings ``benchmarks/bench_static.py --validation`` chose on the validation paths in true errors
+#: (the paper's 7 position taps and 11 reversal taps; :data:`OURS` fits more of that noise there).
+OURS_SENSED: dict[str, Any] = {"n_w": 7, "prior": "model", "n_r": 11, "direction": "held"}
 #: mm/s, speeds of Table 1's circle and of the training path (Table 2's first row).
 TABLE1_SPEED, TRAINING_SPEED = 375, 500
 #: The simulated laser tracker of the true-accuracy stage: 1 kHz, 15 um noise per axis, 2 ms
@@ -88,12 +91,15 @@ def fit_feedforward(training: LearnedPath, model: JointModels) -> Feedforward:
 
 
 def fit_ours(training: LearnedPath, model: JointModels, excitation: Run, kinematics=None, deflection=None) -> Feedforward:
-    """Beyond the paper: ours, ``Feedforward(**OURS)`` (:data:`OURS`) fitted to the same
+    """Beyond the paper: ours, ``Feedforward(**OURS)`` (:data:`OURS`, or :data:`OURS_SENSED` for
+    commands learned from a sensor) fitted to the same
     training path as :func:`fit_feedforward`, with ``prior_runs=excitation`` (the identification
     run) for the joints the training path does not move; as ``benchmarks/bench_generalization.py``.
     A training path learned from a sensor gives it its static term too (``static="auto"``),
     which needs the ``kinematics``; a static calibration (``deflection``) is its prior."""
-    return Feedforward(**OURS).fit(training.q_des, training.learned, model=model, prior_runs=excitation, kinematics=kinematics, deflection=deflection)
+    return Feedforward(**(OURS_SENSED if training.learned.sensed else OURS)).fit(
+        training.q_des, training.learned, model=model, prior_runs=excitation, kinematics=kinematics, deflection=deflection
+    )
 
 
 def _feedforward_run(robot, ff: Feedforward, q, label: str, limited: list) -> Run:

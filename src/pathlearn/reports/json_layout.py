@@ -76,6 +76,7 @@ def _beyond_the_paper(demo: DemoResult) -> dict:
             "n_w": ours.n_w,
             "prior": ours.prior,
             "n_r": ours.n_r,
+            "direction": ours.direction,
             "prior_runs": "the identification run",
             "trained_on": f"{demo.training.name} at {demo.training.speed_mm_s} mm/s",
         },

@@ -70,11 +70,13 @@ def _beyond_the_paper(demo: DemoResult) -> list[str]:
         "## Beyond the paper",
         "",
         'Not in the paper: the project\'s general feedforward ("ours", opt-in: '
-        f'`pl.Feedforward(n_w={ours.n_w}, prior="{ours.prior}", n_r={ours.n_r})`, fitted with `prior_runs=` the identification run) '
+        f'`pl.Feedforward(n_w={ours.n_w}, prior="{ours.prior}", n_r={ours.n_r}, direction="{ours.direction}")`, fitted with `prior_runs=` '
+        "the identification run) "
         f"next to eq. (4), both trained on the same one path ({demo.training.name} at {demo.training.speed_mm_s} mm/s). "
         "Ours centres the prior of the filter's coefficients on the identified model's preview inverse instead of zero (what one "
-        "training path leaves undetermined comes from the model of eq. 1), adds transient reversal taps on the planned joint speed "
-        "(the friction that changes sign when a joint reverses direction; their correction dies out after the reversal), and fits "
+        "training path leaves undetermined comes from the model of eq. 1), adds transient reversal taps on each joint's direction of "
+        "motion, held through its stops (the friction that changes sign when a joint reverses direction; their correction dies out "
+        "after the reversal), and fits "
         "the joints the training path does not move (joint 4 here) to the identification run, which moves every joint. "
         "Every figure below comes from this run.",
         "",
@@ -103,6 +105,7 @@ def _true_accuracy(demo: DemoResult) -> list[str]:
     """The report's section "True accuracy": learning from a simulated laser tracker, in true errors."""
     truth = demo.true_accuracy.table()
     t1, tracker, cal = truth["table1"], truth["tracker"], truth["calibration"]
+    ff = demo.true_accuracy.feedforward
     learned, encoder = t1["tracker_learned"], t1["encoder_learned"]
     return [
         "## True accuracy: learning from a laser tracker",
@@ -127,7 +130,10 @@ def _true_accuracy(demo: DemoResult) -> list[str]:
         f"tracker's differ by the gears' deflection alone ({cal['deflection_mm']['mean']:.3f} mm on average, up to "
         f"{cal['deflection_mm']['max']:.3f} mm; `pl.sensing.static_deflection`).",
         "",
-        'Ours with its static term (the gears\' deflection under gravity as a function of the planned pose, `Feedforward(static="auto")`) '
+        f'Ours for sensor-learned commands (`pl.Feedforward(n_w={ff.n_w}, prior="{ff.prior}", n_r={ff.n_r}, direction="{ff.direction}")`: '
+        "fewer taps than for the encoders' commands, which carry no tracker noise; chosen on the validation paths in true errors by "
+        "`benchmarks/bench_static.py --validation`) "
+        'with its static term (the gears\' deflection under gravity as a function of the planned pose, `Feedforward(static="auto")`) '
         "is fitted to the training path, the calibration its static term's prior (`fit(..., deflection=)`: one path alone "
         "determines the deflection near its own poses only); then the tracker is removed and Table 2's paths run with the "
         "feedforward alone (the paper's feedforward, eq. 4 trained on encoder-learned commands, beside):",

@@ -357,8 +357,8 @@ class BeyondThePaper:
 
     Attributes
     ----------
-    feedforward : Feedforward, ours: ``Feedforward(n_w=7, prior="model", n_r=11)`` fitted to the
-        training path's learned commands with ``prior_runs=`` the identification run
+    feedforward : Feedforward, ours: ``Feedforward(**demo.OURS)`` fitted to the training path's
+        learned commands with ``prior_runs=`` the identification run
     paper_paths : tuple of PaperPathOurs, Table 1's circle, then every row of Table 2
     test_paths : tuple of SuitePathOurs, the test paths of the suite
     limited : tuple of str, what :func:`pathlearn.learning.within_limits` did to ours' commands

@@ -58,7 +58,7 @@ from ..io._toml import load_toml
 __all__ = ["METHODS", "REGIONS", "SECTIONS", "SHAPES", "Study", "job_key", "read_spec"]
 
 #: The methods a study compares: eq. (4) as the paper (``Feedforward(n_w=7)``), the project's
-#: general feedforward (``Feedforward(n_w=7, prior="model", n_r=11)``), both trained on the one
+#: general feedforward (``Feedforward(**pathlearn.reports.demo.OURS)``), both trained on the one
 #: ``[training]`` path, and learning the commands of each path itself (``pl.learn_path``).
 METHODS = ("eq4", "ours", "learn")
 #: The shapes of ``[[paths]]``; ``[training]`` may also be ``"paper"``.
