@@ -105,8 +105,15 @@ def test_dropouts_shorten_the_rests_and_a_rest_the_sensor_lost_is_left_out(r3_ki
     lost = (m.time >= t_rest[0] - 0.1) & (m.time <= t_rest[1] + 0.1)
     blind = pl.TcpMeasurement(m.time[~lost], m.position[~lost])
     found = static_deflection(blind, run, r3_kinematics)
-    assert found.n_rests == len(poses) - 1
+    assert found.n_rests == len(poses) - 1 and found.unseen == 1
     np.testing.assert_allclose(found.pose, np.delete(poses, 5, axis=0), atol=1e-12)
+    # a sensor that saw the moves but none of the rests long enough
+    at_rest = np.zeros(m.time.size, dtype=bool)
+    for p in poses:
+        rows = np.flatnonzero(np.all(np.asarray(run.command) == p, axis=1))
+        at_rest |= (m.time >= rows[0] * run.dt + 0.25) & (m.time <= rows[-1] * run.dt + 0.01)
+    with pytest.raises(ValueError, match=r"measurement: saw none of the run's 12 rests for 20 rows from 0.3 s after its command stopped"):
+        static_deflection(pl.TcpMeasurement(m.time[~at_rest], m.position[~at_rest]), run, r3_kinematics)
 
 
 def test_bad_inputs_name_the_argument(r3_kinematics, calibration_run):

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import inspect
 import math
 import sys
 
-from ..sensing.static import static_deflection
+from ..sensing.static import MIN_REST_SAMPLES, SETTLE
 from ._common import as_flags, reading, robot, table_output
 
 EPILOG = """\
@@ -33,9 +32,6 @@ example:
 FLAGS = {"dwell": "--dwell", "speed_fraction": "--speed-fraction", "n_poses": "--random", "spread": "--spread", "seed": "--seed"}
 #: What a pose file is, told instead of the library's hint (which names its ``columns=``).
 POSES_HINT = "; a pose file has one pose per row in columns q_1 .. q_n (rad, or degrees with --degrees)"
-#: pathlearn fit's use of the rests: ``static_deflection``'s settling time (s) and fewest rows.
-_REST = inspect.signature(static_deflection).parameters
-SETTLE, MIN_SAMPLES = float(_REST["settle"].default), int(_REST["min_samples"].default)
 DEFAULT_POSES = 80
 
 
@@ -84,15 +80,15 @@ def run(args) -> int:
 
 def _check_dwell(dwell: float, dt: float) -> None:
     """Refuse rests too short for ``pathlearn fit``: it averages each rest from :data:`SETTLE` s
-    after the command stopped, and needs :data:`MIN_SAMPLES` rows of it."""
+    after the command stopped, and needs :data:`MIN_REST_SAMPLES` rows of it."""
     from .._validation import as_positive
 
     dwell = as_positive("--dwell", dwell)
-    needed = (math.ceil(SETTLE / dt - 1e-9) + MIN_SAMPLES) * dt
+    needed = (math.ceil(SETTLE / dt - 1e-9) + MIN_REST_SAMPLES) * dt
     if round(dwell / dt) * dt < needed - 1e-9 * dt:
         raise ValueError(
             f"--dwell: rests of {dwell:g} s are too short for pathlearn fit, which averages each rest from {SETTLE:g} s after the robot stopped "
-            f"over at least {MIN_SAMPLES} rows of {dt * 1e3:g} ms; expected at least {needed:g} s"
+            f"over at least {MIN_REST_SAMPLES} rows of {dt * 1e3:g} ms; expected at least {needed:g} s"
         )
 
 

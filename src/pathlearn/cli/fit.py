@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from ..io import FORMATS
+from ..sensing.static import MIN_REST_SAMPLES, SETTLE
 from ._common import as_flags, command_file, in_file_terms, joint_path, log_file, note, npz_output, reading, robot, same_period
-from .calibration import MIN_SAMPLES as MIN_REST_ROWS
-from .calibration import SETTLE
 
 EPILOG = """\
 Give pairs PATH LEARNED: a path (joint `time, q_1..q_n` in rad, or degrees with --degrees; or
@@ -139,16 +137,10 @@ def _calibration(args, bot):
         except pl.FormatError as exc:  # no --columns for the sensor's log: the library's hint is not ours
             raise pl.FormatError(str(exc).replace(SENSOR_HINT, "; a sensor log has time, x, y, z[, qw, qx, qy, qz]")) from None
     _check_unit(args, measurement, run, bot.kinematics)
-    total = _count_rests(np.asarray(run.command), run.dt)
     try:
         deflection = static_deflection(measurement, run, bot.kinematics)
     except ValueError as exc:
         name, _, rest = str(exc).partition(": ")
-        if name == "run" and rest.startswith("no rest") and total:
-            raise ValueError(
-                f"--calibration-sensor-log: {sensor_name}: saw none of the {total} rests of {log_name} for {MIN_REST_ROWS} rows from {SETTLE:g} s "
-                "after the robot stopped (out of its sight? a log of another run?)"
-            ) from None
         if name == "run":
             raise ValueError(f"--calibration-log: {log_name}: {in_file_terms(rest)}; is it the log of the motion of pathlearn calibration?") from None
         raise ValueError(f"--calibration-sensor-log: {sensor_name}: {in_file_terms(rest if name == 'measurement' else str(exc))}") from None
@@ -164,10 +156,10 @@ def _calibration(args, bot):
         f"calibration: {_rests(deflection)} in {log_name} seen by {sensor_name}: deflection {offsets.mean():.3f} mm on average, "
         f"{offsets.max():.3f} mm at most (TCP, encoders minus sensor)"
     )
-    if total > deflection.n_rests:
-        left = total - deflection.n_rests
+    if deflection.unseen:
         print(
-            f"pathlearn: warning: {left} of the {total} rests in {log_name} left out: fewer than {MIN_REST_ROWS} rows the sensor saw from "
+            f"pathlearn: warning: {deflection.unseen} of the {deflection.n_rests + deflection.unseen} rests in {log_name} left out: "
+            f"fewer than {MIN_REST_SAMPLES} rows the sensor saw from "
             f"{SETTLE:g} s after the robot stopped (was it out of the sensor's sight?)",
             file=sys.stderr,
         )
@@ -194,15 +186,6 @@ def _check_unit(args, measurement, run, kinematics) -> None:
 def _rest_rows(run, pose) -> np.ndarray:
     """Rows (N,) bool of ``run`` whose encoders are within 1 mrad of ``pose`` (rad)."""
     return np.all(np.abs(np.asarray(run.measured) - pose) < 1e-3, axis=1)
-
-
-def _count_rests(command: np.ndarray, dt: float) -> int:
-    """Rests of ``command`` (stretches where it stays constant) long enough for
-    :func:`~pathlearn.sensing.static_deflection` to use, had the sensor seen all of them."""
-    still = np.concatenate([[False], np.all(np.diff(command, axis=0) == 0.0, axis=1)])
-    label = np.cumsum(~still)
-    rows = np.bincount(label)  # the rows of each stretch: the one where the command moved (or the first), then the still ones
-    return int(np.count_nonzero(rows - 1 - (math.ceil(SETTLE / dt - 1e-9) - 1) >= MIN_REST_ROWS))
 
 
 def _learned_commands(name: str, q, path_name: str, start: float, dt: float, args):

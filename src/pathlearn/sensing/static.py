@@ -28,10 +28,14 @@ from ..kinematics import Kinematics
 from ..paths.profile import cycloidal_profile
 from .align import align
 
-__all__ = ["StaticDeflection", "calibration_motion", "calibration_poses", "static_deflection"]
+__all__ = ["MIN_REST_SAMPLES", "SETTLE", "StaticDeflection", "calibration_motion", "calibration_poses", "static_deflection"]
 
 #: Share of each joint's half range (from home) the calibration poses keep off the position limits.
 _LIMIT_MARGIN = 0.1
+#: s, how long after its command stops a rest counts as at rest (:func:`static_deflection`'s default).
+SETTLE = 0.3
+#: Fewest valid sensed rows a rest needs after :data:`SETTLE` (:func:`static_deflection`'s default).
+MIN_REST_SAMPLES = 20
 
 
 @dataclass(frozen=True)
@@ -44,11 +48,14 @@ class StaticDeflection:
     offset : (M, 3) m, read-only, the encoder TCP ``FK(pose)`` minus the sensed TCP (the mean of
         the valid sensed rows of the rest): the deflection, in the base frame
     n_samples : (M,) int, read-only, the valid sensed rows each rest was averaged over
+    unseen : int, rests of the run long enough to be used that are left out: the sensor saw fewer
+        than the rows needed of them (out of its sight)
     """
 
     pose: np.ndarray
     offset: np.ndarray
     n_samples: np.ndarray
+    unseen: int = 0
 
     def __post_init__(self):
         pose = as_signal("pose", self.pose, min_samples=1)
@@ -58,6 +65,7 @@ class StaticDeflection:
             raise ShapeError(f"offset, n_samples: expected {pose.shape[0]} rows like pose, got {offset.shape[0]} and {count.shape}")
         for name, value in (("pose", pose), ("offset", offset), ("n_samples", count)):
             object.__setattr__(self, name, readonly(value))
+        object.__setattr__(self, "unseen", as_count("unseen", self.unseen))
 
     @property
     def n_rests(self) -> int:
@@ -78,7 +86,8 @@ def calibration_poses(robot, n_poses: int = 80, *, spread: float = 0.5, seed: in
         raise ValueError(f"spread: expected a share of the joints' half ranges in (0, 1], got {spread}")
     low, high = np.asarray(robot.limits.position_min, dtype=float), np.asarray(robot.limits.position_max, dtype=float)
     half = 0.5 * (high - low)
-    centre = np.asarray(getattr(robot, "home", None) if getattr(robot, "home", None) is not None else low + half, dtype=float)
+    home = getattr(robot, "home", None)
+    centre = low + half if home is None else np.asarray(home, dtype=float)
     poses = centre + spread * half * np.random.default_rng(seed).uniform(-1.0, 1.0, (n_poses, half.size))
     return np.clip(poses, low + _LIMIT_MARGIN * half, high - _LIMIT_MARGIN * half)
 
@@ -140,7 +149,9 @@ def _move(start: np.ndarray, end: np.ndarray, speed: np.ndarray, accel: np.ndarr
         v, a = v / over, a / over
 
 
-def static_deflection(measurement, run: Run, kinematics: Kinematics, *, settle: float = 0.3, min_samples: int = 20, **align_options) -> StaticDeflection:
+def static_deflection(
+    measurement, run: Run, kinematics: Kinematics, *, settle: float = SETTLE, min_samples: int = MIN_REST_SAMPLES, **align_options
+) -> StaticDeflection:
     """The deflection at each rest of ``run`` (e.g. of :func:`calibration_motion`), from an
     external measurement of its TCP.
 
@@ -148,8 +159,8 @@ def static_deflection(measurement, run: Run, kinematics: Kinematics, *, settle: 
     the command stopped to the end of the stretch are averaged: the encoder pose, and the encoder
     TCP minus the sensed one (the measurement resampled at the rows by
     :func:`~pathlearn.sensing.align`, given ``align_options``; only its valid rows). Rests with
-    fewer than ``min_samples`` valid rows after ``settle`` (too short, or the sensor lost sight)
-    are left out.
+    fewer than ``min_samples`` valid rows after ``settle`` are left out: too short, or, counted in
+    ``unseen``, out of the sensor's sight.
 
     Parameters
     ----------
@@ -162,7 +173,8 @@ def static_deflection(measurement, run: Run, kinematics: Kinematics, *, settle: 
     Raises
     ------
     ValueError
-        No rest of the run has ``min_samples`` valid rows after ``settle``.
+        No rest of the run has ``min_samples`` rows after ``settle`` (``run: ...``), or the sensor
+        saw ``min_samples`` of none of them (``measurement: ...``).
     """
     if not isinstance(run, Run):
         raise TypeError(f"run: expected a pathlearn.Run, got {type(run).__name__}")
@@ -171,23 +183,24 @@ def static_deflection(measurement, run: Run, kinematics: Kinematics, *, settle: 
     alignment = align(measurement, run, kinematics, **align_options)
     command, encoders = np.asarray(run.command), np.asarray(run.measured)
     still = np.concatenate([[False], np.all(np.diff(command, axis=0) == 0.0, axis=1)])
-    # rows since the command last moved: a rest's rows count up from 1
-    since = np.zeros(still.size, dtype=np.int64)
-    for k in range(1, still.size):
-        since[k] = since[k - 1] + 1 if still[k] else 0
-    settled = (since * float(run.dt) >= settle) & alignment.valid
+    rows = np.arange(still.size)
+    since = rows - np.maximum.accumulate(np.where(still, 0, rows))  # rows since the command last moved
+    settled = since * float(run.dt) >= settle
     label = np.cumsum(~still)  # one label per stretch between moves
+    long_enough = np.flatnonzero(np.bincount(label[settled], minlength=label[-1] + 1) >= min_samples)
+    seen = np.bincount(label[settled & alignment.valid], minlength=label[-1] + 1)
     poses, offsets, counts = [], [], []
-    for rest in np.unique(label[settled]):
-        rows = np.flatnonzero(settled & (label == rest))
-        if rows.size < min_samples:
-            continue
-        q = encoders[rows]
+    for rest in long_enough[seen[long_enough] >= min_samples]:
+        at = np.flatnonzero(settled & alignment.valid & (label == rest))
+        q = encoders[at]
         poses.append(q.mean(axis=0))
-        offsets.append(np.mean(kinematics.position(q) - alignment.position[rows], axis=0))
-        counts.append(rows.size)
+        offsets.append(np.mean(kinematics.position(q) - alignment.position[at], axis=0))
+        counts.append(at.size)
+    if not long_enough.size:
+        raise ValueError(f"run: no rest with {min_samples} valid sensed rows {settle:g} s after its command stopped (rests need the command constant)")
     if not poses:
         raise ValueError(
-            f"run: no rest with {min_samples} valid sensed rows {settle:g} s after its command stopped (rests need the command constant, and the sensor in sight)"
+            f"measurement: saw none of the run's {long_enough.size} rests for {min_samples} rows from {settle:g} s after its command stopped "
+            "(out of its sight? a measurement of another run?)"
         )
-    return StaticDeflection(np.array(poses), np.array(offsets), np.array(counts))
+    return StaticDeflection(np.array(poses), np.array(offsets), np.array(counts), unseen=long_enough.size - len(poses))
