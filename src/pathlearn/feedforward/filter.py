@@ -804,7 +804,8 @@ class Feedforward:
         reversal and a joint that stops and goes on the same way gets no reversal correction;
         one that goes back gets a whole one when it starts again. Where a joint stops, stiction
         holds it wherever the approach left it (the simulated r3), and the learned commands do
-        not carry half a reversal's correction there (``benchmarks/bench_generalization.py``). ``"auto"`` (default), None or ``"none"`` (the paper), or ``"gravity"``
+        not carry half a reversal's correction there (``benchmarks/bench_generalization.py``).
+    static : ``"auto"`` (default), None or ``"none"`` (the paper), or ``"gravity"``
         ``"gravity"`` adds the static term ``Y_j(w(k)) theta_j + b_j`` (module docstring): the
         deflection of elastic gears under gravity, which commands learned from an external
         sensor (a laser tracker, the true link positions) carry and encoder-learned ones do not.

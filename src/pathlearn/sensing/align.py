@@ -258,11 +258,11 @@ def align(measurement, run, kinematics, *, offset=None, search=1.0, drift=None, 
         min_samples = as_count("min_samples", min_samples, minimum=2)
 
     encoder = kinematics.position(np.asarray(run.measured))
-    span, encoder_span = float(np.ptp(p, axis=0).max()), float(np.ptp(encoder, axis=0).max())
-    moving = min(span, encoder_span) > MIN_SPAN  # (a TCP that does not move is told below)
-    if moving and not 1.0 / MAX_SPAN_RATIO <= span / encoder_span <= MAX_SPAN_RATIO:
+    sensed_range, encoder_range = float(np.ptp(p, axis=0).max()), float(np.ptp(encoder, axis=0).max())
+    moving = min(sensed_range, encoder_range) > MIN_SPAN  # (a TCP that does not move is told below)
+    if moving and not 1.0 / MAX_SPAN_RATIO <= sensed_range / encoder_range <= MAX_SPAN_RATIO:
         raise ValueError(
-            f"measurement: the sensed TCP moves over {span:.4g} m, the encoders' TCP over {encoder_span:.4g} m: another unit "
+            f"measurement: the sensed TCP moves over {sensed_range:.4g} m, the encoders' TCP over {encoder_range:.4g} m: another unit "
             "(mm read as m?) or not a measurement of this run; the sensor's positions must be in m"
         )
     reference = CubicSpline(rows, encoder, axis=0)
@@ -286,7 +286,6 @@ def align(measurement, run, kinematics, *, offset=None, search=1.0, drift=None, 
     fit, valid, squares, dof = _local_fit(t, p - model, rows, window, min_samples)
     if not valid.any():
         raise ValueError(f"measurement: no row of the run has {min_samples} samples within its window of {window:g} s (min_samples, window)")
-    drift = 1.0 / beta - 1.0
     position = np.where(valid[:, None], at_rows + fit, np.nan)
     distance = float(np.median(np.linalg.norm(position[valid] - encoder[valid], axis=1)))
     if distance > MAX_TCP_DISTANCE:
@@ -303,7 +302,7 @@ def align(measurement, run, kinematics, *, offset=None, search=1.0, drift=None, 
         position=position,
         valid=valid,
         offset=tau0 + mid - alpha / beta,
-        drift=drift,
+        drift=1.0 / beta - 1.0,
         residual_std=float(np.sqrt(squares / (3 * dof))) if dof > 0 else float("nan"),
         orientation=orientation,
     )
