@@ -292,14 +292,13 @@ def learn_path(
         if sensor is None:
             err = q_des - run.measured
             cart = path_errors(kinematics, q_des, run.measured) if kinematics is not None else None
+            crit = float(np.sum(np.mean(err**2, axis=0) / noise**2))
         else:
             err, cart, encoders, alignment, seen_joints, tcp_noise = sensed(run)
             if not history:  # the sensor's noise, mapped onto the joints, is a floor of theirs
                 noise = np.maximum(noise, sensor_floor)
                 floor = np.hypot(floor, sensor_floor)
-        if sensor is None:
-            crit = float(np.sum(np.mean(err**2, axis=0) / noise**2))
-        else:  # what the sensor saw of the TCP, and the joints it does not see
+            # what the sensor saw of the TCP, and the joints it does not see
             unseen = [j for j in range(n) if j not in seen_joints]
             crit = float(len(seen_joints) * np.mean(cart.pose**2) / tcp_noise**2 + np.sum(np.mean(err[:, unseen] ** 2, axis=0) / noise[unseen] ** 2))
         accepted = crit < best_crit
@@ -313,7 +312,8 @@ def learn_path(
     sensor_floor = np.zeros(n)
 
     def sensed(run: Run):
-        """(joint errors, sensed Cartesian errors, encoder Cartesian errors, alignment) of ``run``."""
+        """(joint errors, sensed Cartesian errors, encoder Cartesian errors, alignment, the joints
+        the sensed error is mapped onto, the sensor's noise per row in m) of ``run``."""
         nonlocal sensor_floor
         measurement = sensor.measure(run)  # type: ignore[union-attr]
         if not isinstance(measurement, TcpMeasurement):
@@ -332,7 +332,7 @@ def learn_path(
             bandwidth=sensor_bandwidth,
             orientation=alignment.orientation,
         )
-        per_row = alignment.residual_std / np.sqrt(max(measurement.n_samples / max(int(alignment.valid.sum()), 1), 1.0))
+        per_row = alignment.residual_std / np.sqrt(max(measurement.n_samples / max(alignment.n_valid, 1), 1.0))
         sensor_floor = view.noise_gain * per_row
         seen = path_errors(kinematics, q_des, run.measured, p_actual=view.position)
         cart = PathErrors(joint=np.abs(view.joint), pose=seen.pose, path=seen.path, trailing=seen.trailing)
