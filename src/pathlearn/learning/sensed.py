@@ -92,7 +92,7 @@ def sensed_errors(
     """
     joints = list(joints)
     p_enc = kinematics.position(measured)
-    miss = np.where(valid[:, None], p_enc - np.where(valid[:, None], position, 0.0), 0.0)
+    miss = p_enc - np.where(valid[:, None], position, p_enc)  # 0 where the sensor missed (filled below)
     if orientation is not None:
         _, R_enc = kinematics.forward(measured)
         quat = np.where(valid[:, None], orientation, [1.0, 0.0, 0.0, 0.0])
