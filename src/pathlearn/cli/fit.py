@@ -144,7 +144,7 @@ def _calibration(args, bot):
         if name == "run":
             raise ValueError(f"--calibration-log: {log_name}: {in_file_terms(rest)}; is it the log of the motion of pathlearn calibration?") from None
         raise ValueError(f"--calibration-sensor-log: {sensor_name}: {in_file_terms(rest if name == 'measurement' else str(exc))}") from None
-    offsets = 1e3 * np.linalg.norm(deflection.offset, axis=1)
+    offsets = 1e3 * deflection.distance
     if offsets.max() > 1e3 * MAX_DEFLECTION:
         k = int(np.argmax(offsets))
         raise ValueError(

@@ -83,7 +83,7 @@ def write_figures(demo: DemoResult, out: Path) -> list[Path]:
     static = static_term(ff.kinematics_, rests.pose, ff.r_g_, ff.r_0_, ff.gravity_)
     predicted = demo.kinematics.position(rests.pose) - demo.kinematics.position(rests.pose - static)
     ax = plots.plot_static_calibration(
-        1e3 * np.linalg.norm(rests.offset, axis=1),
+        1e3 * rests.distance,
         1e3 * np.linalg.norm(rests.offset - predicted, axis=1),
         ax=plots.axes(),
         title=f"Static calibration: the laser tracker at {rests.n_rests} rests, and what the static term leaves",

@@ -470,8 +470,8 @@ class TrueAccuracy:
                 "rests": self.deflection.n_rests,
                 "duration_s": float(self.calibration_s),
                 "deflection_mm": {
-                    "mean": float(np.mean(np.linalg.norm(self.deflection.offset, axis=1))) * 1e3,
-                    "max": float(np.max(np.linalg.norm(self.deflection.offset, axis=1))) * 1e3,
+                    "mean": float(np.mean(self.deflection.distance)) * 1e3,
+                    "max": float(np.max(self.deflection.distance)) * 1e3,
                 },
             },
             "table2": [row.table() for row in self.table2],

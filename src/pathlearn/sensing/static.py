@@ -71,6 +71,11 @@ class StaticDeflection:
     def n_rests(self) -> int:
         return self.pose.shape[0]
 
+    @property
+    def distance(self) -> np.ndarray:
+        """(M,) m, how far the deflection puts the TCP at each rest: ``|offset|``."""
+        return np.linalg.norm(self.offset, axis=1)
+
 
 def calibration_poses(robot, n_poses: int = 80, *, spread: float = 0.5, seed: int = 0) -> np.ndarray:
     """Random poses (n_poses, n_joints) rad for a static calibration of the simulated robot.
