@@ -169,14 +169,20 @@ def as_table(name: str, value, *, rows: str, columns: str, n_rows: int | None = 
     return arr
 
 
+def _float(name: str, value, *, what: str, otherwise: str) -> float:
+    """``value`` as a float (possibly not finite): strings, bools and complex numbers refused as
+    not ``what``, anything ``float`` cannot convert as not ``otherwise``."""
+    if isinstance(value, (str, bytes, bool, np.bool_, complex, np.complexfloating)):
+        raise ValueError(f"{name}: expected {what}, got {value!r} ({type(value).__name__})")
+    try:
+        return float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected {otherwise}, got {value!r}") from exc
+
+
 def as_positive(name: str, value, *, allow_zero: bool = False) -> float:
     """Return ``value`` as a finite float that is > 0 (or >= 0 with ``allow_zero``)."""
-    if isinstance(value, (str, bytes, bool, np.bool_, complex, np.complexfloating)):
-        raise ValueError(f"{name}: expected a real number, got {value!r} ({type(value).__name__})")
-    try:
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected a number, got {value!r}") from exc
+    x = _float(name, value, what="a real number", otherwise="a number")
     if not np.isfinite(x) or x < 0 or (x == 0 and not allow_zero):
         bound = ">= 0" if allow_zero else "> 0"
         raise ValueError(f"{name}: expected a finite number {bound}, got {value!r}")
@@ -187,12 +193,7 @@ def as_real(name: str, value, *, unit: str = "") -> float:
     """Return ``value`` as a finite float of any sign; ``unit`` (e.g. ``"(s)"``) is quoted in the
     error messages. Strings, bools and complex numbers are refused."""
     what = f"a real number {unit}".rstrip()
-    if isinstance(value, (str, bytes, bool, np.bool_, complex, np.complexfloating)):
-        raise ValueError(f"{name}: expected {what}, got {value!r} ({type(value).__name__})")
-    try:
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected {what}, got {value!r}") from exc
+    x = _float(name, value, what=what, otherwise=what)
     if not np.isfinite(x):
         raise ValueError(f"{name}: expected a finite number {unit}, got {value!r}".replace(" ,", ","))
     return x
