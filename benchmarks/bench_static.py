@@ -43,6 +43,7 @@ import time
 import numpy as np
 
 import pathlearn as pl
+from pathlearn.kinematics.gravity import static_term
 from pathlearn.learning import within_limits
 from pathlearn.reports import demo
 from pathlearn.reports import experiments as ex
@@ -196,7 +197,7 @@ def main(argv=None) -> int:
         def off(u, q0=q[0]):
             return 1e3 * float(np.linalg.norm(kin.position(np.asarray(robot.execute(u).true)[-1]) - kin.position(q0)))
 
-        cells = [off(hold + (pl.kinematics.gravity_regressor(kin, q[0]) * ff.r_g_).sum(axis=1) + ff.r_0_) for ff in statics.values()]
+        cells = [off(hold + static_term(kin, q[:1], ff.r_g_, ff.r_0_, ff.gravity_)) for ff in statics.values()]
         print(f"  {name[:52]:<52} {'':4} {off(hold):6.3f} " + " ".join(f"{x:6.3f}" for x in cells))
 
     if calibrations:
